@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.25)
+project(restyle VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+option(RESTYLE_TESTS "Build the tests" ON)
+option(RESTYLE_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(RESTYLE_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+
+# Warnings for our own targets only.
+add_library(restyle_warnings INTERFACE)
+target_compile_options(restyle_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter
+                       $<$<COMPILE_LANGUAGE:CXX>:-Wno-missing-field-initializers>)
+
+if(RESTYLE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include_directories(${CMAKE_SOURCE_DIR})
+
+add_subdirectory(scene)
+add_subdirectory(intercept)
+add_subdirectory(cli)
+if(EXISTS ${CMAKE_SOURCE_DIR}/demo/CMakeLists.txt)
+  add_subdirectory(demo)
+endif()
+if(RESTYLE_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,50 @@
+# The generated entry-point list (one line per registry command).
+set(RESTYLE_GL_XML /usr/share/khronos-api/gl.xml)
+set(RESTYLE_GLX_XML /usr/share/khronos-api/glx.xml)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/entrypoints.inc
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/gen_entrypoints.py
+          ${CMAKE_CURRENT_BINARY_DIR}/entrypoints.inc ${RESTYLE_GL_XML} ${RESTYLE_GLX_XML}
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gen_entrypoints.py ${RESTYLE_GL_XML} ${RESTYLE_GLX_XML}
+  COMMENT "Generating GL/GLX entry points from the Khronos registry")
+add_custom_target(restyle_entrypoints DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/entrypoints.inc)
+
+# Pure pieces of the mirror, unit-tested on their own.
+add_library(restyle_assemble STATIC assemble.cpp convert.cpp)
+target_link_libraries(restyle_assemble PUBLIC restyle_scene PRIVATE restyle_warnings)
+
+add_library(restyle_layer SHARED
+  ${CMAKE_CURRENT_BINARY_DIR}/entrypoints.inc
+  entrypoints.cpp
+  dispatch.cpp
+  dlsym.cpp
+  layer.cpp
+  mirror.cpp
+  mirror_arrays.cpp
+  hooks_immediate.cpp
+  hooks_arrays.cpp
+  hooks_buffers.cpp
+  hooks_lists.cpp
+  hooks_state.cpp
+  hooks_frame.cpp
+  hooks_glx.cpp
+  hooks_egl.cpp
+  hooks_osmesa.cpp
+)
+set_target_properties(restyle_layer PROPERTIES
+  OUTPUT_NAME restyle
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON
+  LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/librestyle.map)
+target_include_directories(restyle_layer PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(restyle_layer PRIVATE restyle_assemble restyle_scene restyle_warnings Threads::Threads ${CMAKE_DL_LIBS})
+# The layer lives inside someone else's process: its C++ runtime is its own
+# (static, hidden), only GL/GLX/EGL/OSMesa names and dlsym are exported, and
+# references to our own exports bind inside the library.
+target_link_options(restyle_layer PRIVATE
+  -static-libstdc++ -static-libgcc
+  -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/librestyle.map
+  -Wl,--exclude-libs,ALL
+  -Wl,-Bsymbolic-functions
+  -Wl,--no-undefined)
+target_compile_options(restyle_layer PRIVATE -fno-semantic-interposition)

@@ -1,0 +1,56 @@
+// The layer's process-wide side: configuration from RESTYLE_* variables, the
+// thread's current context, and the sink that receives finished frames.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "intercept/mirror.h"
+#include "scene/stream.h"
+
+namespace restyle::intercept {
+
+enum class FinishMode : uint8_t { Auto, Always, Never };
+
+struct Config {
+  bool inert = false;          // a wrapper process (timeout, env, a shell): forward only
+  bool record = false;         // build Streams (capture, or RESTYLE_RECORD=1)
+  std::string capture;         // RESTYLE_CAPTURE: .rsf path
+  uint64_t frames = 0;         // RESTYLE_FRAMES: frames to capture (0: until exit)
+  uint64_t skip = 0;           // RESTYLE_SKIP: frames to skip first
+  FinishMode finish = FinishMode::Auto;  // RESTYLE_FINISH: does glFinish end a frame
+  uint64_t max_frame_vertices = 32'000'000;  // RESTYLE_MAX_VERTICES
+  int notify_fd = -1;          // RESTYLE_NOTIFY_FD: told "done" when the capture is written
+};
+
+// The configuration, read once at load.
+const Config& config();
+
+// True while the layer builds Streams; false in passthrough, in wrapper
+// processes, and once a capture with a frame limit is written.
+bool recording();
+
+// The calling thread's current context, or null when not recording. A
+// thread that makes a context current through an API we do not hook gets an
+// anonymous context on first use.
+Context* recordingContext();
+
+// Context creation and binding, from the GLX/EGL/OSMesa hooks. `share` may
+// be null. Handles are the API's own context handles.
+void contextCreated(const void* handle, const void* share);
+void contextDestroyed(const void* handle);
+// ok: the real MakeCurrent succeeded. handle null: no context is current.
+void contextMadeCurrent(const void* handle, Context::Api api, bool ok);
+
+// Called by Context::endFrame with the finished frame. dropped: over the
+// size cap (counted, not written).
+void submitFrame(scene::Stream& stream, bool dropped);
+
+// Whether glFinish ends a frame for this context.
+bool finishEndsFrame(const Context& c);
+
+// Something inside the layer failed (an exception caught at an entry point):
+// logs once and stops recording, so the program goes on unchanged.
+void internalError(const char* where) noexcept;
+
+}  // namespace restyle::intercept

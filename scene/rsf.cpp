@@ -1,0 +1,246 @@
+#include "scene/rsf.h"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <type_traits>
+
+namespace restyle::scene {
+
+namespace {
+
+static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the .rsf writer assumes a little-endian host");
+static_assert(std::is_trivially_copyable_v<Transform> && sizeof(Transform) == 152, "Transform layout is part of the file format");
+static_assert(std::is_trivially_copyable_v<RenderState> && sizeof(RenderState) == 1084,
+              "RenderState layout is part of the file format: bump kRsfVersion when it changes");
+
+constexpr char kMagic[8] = {'R', 'E', 'S', 'T', 'Y', 'L', 'E', '\x1a'};
+constexpr uint32_t kFrameTag = 0x4D415246;  // "FRAM"
+constexpr size_t kHeaderSize = 16;
+constexpr size_t kFrameHeaderSize = 60;  // tag, frame, context, end, five counts
+constexpr size_t kBatchSize = 52;        // as serializeStream writes a Batch
+static_assert(kFrameHeaderSize == 4 + 8 + 4 + 4 + 5 * 8);
+static_assert(kBatchSize == 1 + 1 + 6 + 3 * 4 + 2 * 8 + 4 * 4);
+
+template <class T>
+void put(std::vector<uint8_t>& out, const T& v) {
+  const auto* p = reinterpret_cast<const uint8_t*>(&v);
+  out.insert(out.end(), p, p + sizeof v);
+}
+template <class T>
+void putArray(std::vector<uint8_t>& out, const std::vector<T>& v) {
+  const auto* p = reinterpret_cast<const uint8_t*>(v.data());
+  out.insert(out.end(), p, p + v.size() * sizeof(T));
+}
+
+class Reader {
+ public:
+  Reader(const uint8_t* p, size_t n) : p_(p), n_(n) {}
+  size_t left() const { return n_ - at_; }
+  size_t at() const { return at_; }
+  template <class T>
+  bool get(T& v) {
+    if (left() < sizeof v) return false;
+    std::memcpy(&v, p_ + at_, sizeof v);
+    at_ += sizeof v;
+    return true;
+  }
+  // Reads count elements of T into v, refusing counts the remaining bytes cannot hold.
+  template <class T>
+  bool getArray(std::vector<T>& v, uint64_t count) {
+    if (count > left() / sizeof(T)) return false;
+    v.resize(count);
+    if (count) std::memcpy(v.data(), p_ + at_, count * sizeof(T));
+    at_ += count * sizeof(T);
+    return true;
+  }
+
+ private:
+  const uint8_t* p_;
+  size_t n_, at_ = 0;
+};
+
+bool parseFrame(Reader& r, Stream& s, std::string& why) {
+  uint32_t tag = 0, context = 0, end = 0;
+  uint64_t frame = 0, nb = 0, nt = 0, ns = 0, nf = 0, ni = 0;
+  if (!r.get(tag) || tag != kFrameTag) { why = "missing frame tag"; return false; }
+  if (!r.get(frame) || !r.get(context) || !r.get(end) || !r.get(nb) || !r.get(nt) || !r.get(ns) ||
+      !r.get(nf) || !r.get(ni)) {
+    why = "truncated frame header";
+    return false;
+  }
+  if (end >= kFrameEndCount) { why = "unknown frame end reason " + std::to_string(end); return false; }
+  s.frame = frame;
+  s.context = context;
+  s.end = FrameEnd(end);
+  if (nb > r.left() / kBatchSize) { why = "batch count " + std::to_string(nb) + " larger than the file"; return false; }
+  s.batches.resize(nb);
+  for (Batch& b : s.batches) {
+    uint8_t prim = 0, kind = 0, pad[6];
+    if (!r.get(prim) || !r.get(kind) || !r.get(pad) || !r.get(b.attribs) || !r.get(b.vertex_count) ||
+        !r.get(b.index_count) || !r.get(b.data_offset) || !r.get(b.index_offset) || !r.get(b.transform) ||
+        !r.get(b.state) || !r.get(b.source.id) || !r.get(b.source.version)) {
+      why = "truncated batch";
+      return false;
+    }
+    if (prim >= kPrimitiveCount) { why = "unknown primitive kind " + std::to_string(prim); return false; }
+    if (kind >= kSourceKindCount) { why = "unknown source kind " + std::to_string(kind); return false; }
+    b.primitive = Primitive(prim);
+    b.source.kind = SourceKind(kind);
+  }
+  if (!r.getArray(s.transforms, nt)) { why = "transform count larger than the file"; return false; }
+  if (!r.getArray(s.states, ns)) { why = "state count larger than the file"; return false; }
+  if (!r.getArray(s.data, nf)) { why = "vertex data larger than the file"; return false; }
+  if (!r.getArray(s.indices, ni)) { why = "index count larger than the file"; return false; }
+  why = validate(s);
+  return why.empty();
+}
+
+}  // namespace
+
+void serializeStream(const Stream& s, std::vector<uint8_t>& out) {
+  put(out, kFrameTag);
+  put(out, uint64_t(s.frame));
+  put(out, uint32_t(s.context));
+  put(out, uint32_t(s.end));
+  put(out, uint64_t(s.batches.size()));
+  put(out, uint64_t(s.transforms.size()));
+  put(out, uint64_t(s.states.size()));
+  put(out, uint64_t(s.data.size()));
+  put(out, uint64_t(s.indices.size()));
+  for (const Batch& b : s.batches) {
+    put(out, uint8_t(b.primitive));
+    put(out, uint8_t(b.source.kind));
+    const uint8_t pad[6] = {};
+    put(out, pad);
+    put(out, b.attribs); put(out, b.vertex_count); put(out, b.index_count);
+    put(out, b.data_offset); put(out, b.index_offset);
+    put(out, b.transform); put(out, b.state);
+    put(out, b.source.id); put(out, b.source.version);
+  }
+  putArray(out, s.transforms);
+  putArray(out, s.states);
+  putArray(out, s.data);
+  putArray(out, s.indices);
+}
+
+bool parseCapture(const uint8_t* data, size_t size, std::vector<Stream>& frames, std::string& error) {
+  frames.clear();
+  Reader r(data, size);
+  char magic[8];
+  uint32_t version = 0, count = 0;
+  if (!r.get(magic) || std::memcmp(magic, kMagic, sizeof magic) != 0) {
+    error = "not a restyle capture (bad magic)";
+    return false;
+  }
+  if (!r.get(version) || !r.get(count)) { error = "truncated header"; return false; }
+  if (version != kRsfVersion) {
+    error = "unsupported capture version " + std::to_string(version) + " (this restyle reads " +
+            std::to_string(kRsfVersion) + ")";
+    return false;
+  }
+  // A frame takes at least its header; refuse counts the file cannot hold
+  // before allocating anything.
+  static_assert(kHeaderSize == sizeof kMagic + 8);
+  if (count > r.left() / kFrameHeaderSize) { error = "frame count " + std::to_string(count) + " larger than the file"; return false; }
+  frames.resize(count);
+  for (uint32_t i = 0; i < count; ++i) {
+    std::string why;
+    const size_t at = r.at();
+    if (!parseFrame(r, frames[i], why)) {
+      error = "frame " + std::to_string(i) + " (byte " + std::to_string(at) + "): " + why;
+      frames.clear();
+      return false;
+    }
+  }
+  if (r.left() != 0) {
+    error = std::to_string(r.left()) + " unexpected bytes after the last frame";
+    frames.clear();
+    return false;
+  }
+  return true;
+}
+
+bool loadCapture(const std::string& path, std::vector<Stream>& frames, std::string& error) {
+  frames.clear();
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) { error = path + ": " + std::strerror(errno); return false; }
+  std::vector<uint8_t> bytes;
+  uint8_t buf[1 << 16];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) bytes.insert(bytes.end(), buf, buf + n);
+  const bool bad = std::ferror(f);
+  std::fclose(f);
+  if (bad) { error = path + ": read error"; return false; }
+  std::string why;
+  if (!parseCapture(bytes.data(), bytes.size(), frames, why)) { error = path + ": " + why; return false; }
+  return true;
+}
+
+CaptureWriter::~CaptureWriter() { abandon(); }
+
+bool CaptureWriter::open(const std::string& path, std::string& error) {
+  abandon();
+  path_ = path;
+  tmp_ = path + ".tmp." + std::to_string(::getpid());
+  file_ = std::fopen(tmp_.c_str(), "wb");
+  if (!file_) { error = tmp_ + ": " + std::strerror(errno); return false; }
+  frames_ = 0;
+  buffer_.clear();
+  buffer_.insert(buffer_.end(), kMagic, kMagic + sizeof kMagic);
+  put(buffer_, kRsfVersion);
+  put(buffer_, uint32_t(0));  // frame count, filled in by finish()
+  if (std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size()) {
+    error = tmp_ + ": write error";
+    abandon();
+    return false;
+  }
+  return true;
+}
+
+bool CaptureWriter::append(const Stream& s, std::string& error) {
+  if (!file_) { error = "capture not open"; return false; }
+  buffer_.clear();
+  serializeStream(s, buffer_);
+  if (std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size()) {
+    error = tmp_ + ": write error (disk full?)";
+    abandon();
+    return false;
+  }
+  frames_++;
+  return true;
+}
+
+bool CaptureWriter::finish(std::string& error) {
+  if (!file_) { error = "capture not open"; return false; }
+  bool ok = std::fseek(file_, 12, SEEK_SET) == 0 && std::fwrite(&frames_, 4, 1, file_) == 1 &&
+            std::fflush(file_) == 0 && ::fsync(::fileno(file_)) == 0;
+  ok = (std::fclose(file_) == 0) && ok;
+  file_ = nullptr;
+  if (!ok || std::rename(tmp_.c_str(), path_.c_str()) != 0) {
+    error = path_ + ": " + std::strerror(errno);
+    std::remove(tmp_.c_str());
+    return false;
+  }
+  static_assert(kHeaderSize == 16);
+  return true;
+}
+
+void CaptureWriter::abandon() {
+  if (file_) {
+    std::fclose(file_);
+    file_ = nullptr;
+    std::remove(tmp_.c_str());
+  }
+}
+
+bool saveCapture(const std::string& path, const std::vector<Stream>& frames, std::string& error) {
+  CaptureWriter w;
+  if (!w.open(path, error)) return false;
+  for (const Stream& s : frames)
+    if (!w.append(s, error)) return false;
+  return w.finish(error);
+}
+
+}  // namespace restyle::scene

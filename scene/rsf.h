@@ -1,0 +1,62 @@
+// .rsf capture files: the Streams of chosen frames.
+//
+// Layout (little-endian): an 8-byte magic "RESTYLE\x1a", a u32 format version
+// (kRsfVersion), a u32 frame count, then each frame: a u32 tag "FRAM", the
+// stream's frame number (u64), context (u32), end reason (u32), five u64
+// counts (batches, transforms, states, floats, indices) and the arrays. Every
+// count and offset is checked on load against the bytes that remain and
+// against the stream's own arrays (scene::validate), so a damaged or
+// truncated file is refused with a reason and never read out of bounds.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "scene/stream.h"
+
+namespace restyle::scene {
+
+constexpr uint32_t kRsfVersion = 1;
+
+// Appends the serialized form of one stream to out.
+void serializeStream(const Stream& s, std::vector<uint8_t>& out);
+
+// Parses a whole capture held in memory. On success fills frames and returns
+// true; on failure returns false with a one-line reason in error and leaves
+// frames empty. data may be null when size is 0.
+bool parseCapture(const uint8_t* data, size_t size, std::vector<Stream>& frames, std::string& error);
+
+// Reads and parses a capture file; error names the file's problem.
+bool loadCapture(const std::string& path, std::vector<Stream>& frames, std::string& error);
+
+// Writes a capture frame by frame: open() creates PATH.tmp.PID, append() adds
+// frames, finish() fills in the frame count, flushes and renames the file to
+// PATH, so a crash never leaves half a file at PATH. abandon() removes the
+// temporary file. Not thread-safe: callers serialize access.
+class CaptureWriter {
+ public:
+  CaptureWriter() = default;
+  CaptureWriter(const CaptureWriter&) = delete;
+  CaptureWriter& operator=(const CaptureWriter&) = delete;
+  ~CaptureWriter();
+
+  bool open(const std::string& path, std::string& error);
+  bool append(const Stream& s, std::string& error);
+  bool finish(std::string& error);
+  void abandon();
+  bool isOpen() const { return file_ != nullptr; }
+  uint32_t frames() const { return frames_; }
+
+ private:
+  std::string path_, tmp_;
+  std::FILE* file_ = nullptr;
+  uint32_t frames_ = 0;
+  std::vector<uint8_t> buffer_;
+};
+
+// Convenience: writes all frames with a CaptureWriter.
+bool saveCapture(const std::string& path, const std::vector<Stream>& frames, std::string& error);
+
+}  // namespace restyle::scene

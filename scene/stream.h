@@ -1,0 +1,189 @@
+// The Stream: one frame of a GL program's geometry, as intercept/ hands it on.
+//
+// Plain data, no GL or Vulkan types (DESIGN.md, "The Stream"). A Stream is a
+// list of batches; each batch is already decomposed to points, line segments
+// or triangles, its vertex attributes are floats, interleaved in one pool, and
+// it refers to the transform (matrices, viewport, depth range) and the render
+// state that were in force when it was drawn. A test can build a Stream by
+// hand; scene/rsf.h saves and loads them.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace restyle::scene {
+
+enum class Primitive : uint8_t { Points = 0, Lines = 1, Triangles = 2 };
+constexpr uint32_t kPrimitiveCount = 3;
+
+// Vertex attributes a batch may carry, as bits of Batch::attribs. Position is
+// always present. Each attribute is present only if the program gave it.
+enum Attrib : uint32_t {
+  kAttribNormal = 1u << 0,          // 3 floats
+  kAttribColor = 1u << 1,           // 4 floats, RGBA
+  kAttribSecondaryColor = 1u << 2,  // 3 floats
+  kAttribEdgeFlag = 1u << 3,        // 1 float, 0 or 1
+  kAttribTexCoord0 = 1u << 4,       // 4 floats (s t r q) per unit, units 0..7
+};
+constexpr uint32_t kMaxTexUnits = 8;
+constexpr uint32_t kAttribTexCoordMask = 0xffu << 4;
+constexpr uint32_t kAttribAllMask = 0xfffu;
+constexpr uint32_t attribTexCoord(uint32_t unit) { return kAttribTexCoord0 << unit; }
+
+// Where each attribute sits inside one interleaved vertex (in floats).
+// Order: position(4), normal(3), color(4), secondary(3), edge flag(1),
+// texcoords(4 each, ascending unit). Absent attributes take no room.
+struct VertexLayout {
+  uint32_t stride = 4;
+  int32_t normal = -1, color = -1, secondary_color = -1, edge_flag = -1;
+  std::array<int32_t, kMaxTexUnits> texcoord{-1, -1, -1, -1, -1, -1, -1, -1};
+};
+// Computes the layout for a set of attribute bits (any subset of kAttribAllMask).
+VertexLayout layoutOf(uint32_t attribs);
+
+enum class SourceKind : uint8_t { Immediate = 0, ClientArray = 1, BufferObject = 2, DisplayList = 3 };
+constexpr uint32_t kSourceKindCount = 4;
+
+// Where a batch came from, for caching across frames: a display list's id and
+// version, or a buffer object's id and version (the vertex buffer; 0 when the
+// vertices came from client memory). Immediate mode and client arrays have id 0.
+struct Source {
+  SourceKind kind = SourceKind::Immediate;
+  uint32_t id = 0;
+  uint32_t version = 0;
+  bool operator==(const Source&) const = default;
+};
+
+// Matrices (column-major, as GL stores them), viewport and depth range.
+struct Transform {
+  std::array<float, 16> modelview{};
+  std::array<float, 16> projection{};
+  std::array<int32_t, 4> viewport{};  // x, y, width, height
+  std::array<float, 2> depth_range{0.0f, 1.0f};
+  bool operator==(const Transform&) const = default;
+};
+
+struct LightState {
+  std::array<float, 4> ambient{0, 0, 0, 1};
+  std::array<float, 4> diffuse{0, 0, 0, 1};
+  std::array<float, 4> specular{0, 0, 0, 1};
+  std::array<float, 4> position{0, 0, 1, 0};        // eye space (modelview at glLight time)
+  std::array<float, 4> spot_direction{0, 0, -1, 0};  // eye space, w unused
+  float spot_exponent = 0, spot_cutoff = 180;
+  float constant_attenuation = 1, linear_attenuation = 0, quadratic_attenuation = 0;
+  bool operator==(const LightState&) const = default;
+};
+
+struct MaterialState {
+  std::array<float, 4> ambient{0.2f, 0.2f, 0.2f, 1};
+  std::array<float, 4> diffuse{0.8f, 0.8f, 0.8f, 1};
+  std::array<float, 4> specular{0, 0, 0, 1};
+  std::array<float, 4> emission{0, 0, 0, 1};
+  float shininess = 0;
+  bool operator==(const MaterialState&) const = default;
+};
+
+// Bits of RenderState::enables.
+enum Enable : uint32_t {
+  kEnableLighting = 1u << 0,
+  kEnableColorMaterial = 1u << 1,
+  kEnableCullFace = 1u << 2,
+  kEnableDepthTest = 1u << 3,
+  kEnableBlend = 1u << 4,
+  kEnableNormalize = 1u << 5,
+  kEnableRescaleNormal = 1u << 6,
+  kEnableAlphaTest = 1u << 7,
+  kEnableFog = 1u << 8,
+  kEnablePolygonOffsetFill = 1u << 9,
+  kEnableLineStipple = 1u << 10,
+  kEnableLineSmooth = 1u << 11,
+  kEnableTexGen = 1u << 12,  // any texture coordinate generation
+};
+
+// The fixed-function state that matters to styling. GL enum values are kept
+// as the numbers GL uses (GL_FRONT = 0x0404, ...), so no GL header is needed.
+struct RenderState {
+  uint32_t enables = 0;                     // GL defaults: everything off
+  uint32_t light_enables = 0;               // bit i: GL_LIGHTi
+  std::array<LightState, 8> lights{};
+  std::array<MaterialState, 2> material{};  // front, back
+  std::array<float, 4> light_model_ambient{0.2f, 0.2f, 0.2f, 1};
+  uint32_t light_model_two_side = 0, light_model_local_viewer = 0;
+  uint32_t color_material_face = 0x0408;  // GL_FRONT_AND_BACK
+  uint32_t color_material_mode = 0x1602;  // GL_AMBIENT_AND_DIFFUSE
+  uint32_t shade_model = 0x1D01;          // GL_SMOOTH
+  uint32_t front_face = 0x0901;           // GL_CCW
+  uint32_t cull_face_mode = 0x0405;       // GL_BACK
+  uint32_t polygon_mode_front = 0x1B02, polygon_mode_back = 0x1B02;  // GL_FILL
+  uint32_t depth_func = 0x0201;           // GL_LESS
+  uint32_t depth_mask = 1;
+  uint32_t blend_src = 1, blend_dst = 0;  // GL_ONE, GL_ZERO
+  float line_width = 1, point_size = 1;
+  // Per texture unit: the enabled targets (bit 0 1D, 1 2D, 2 3D, 3 cube map)
+  // and the texture bound to GL_TEXTURE_2D.
+  std::array<uint32_t, kMaxTexUnits> texture_enables{};
+  std::array<uint32_t, kMaxTexUnits> texture_2d{};
+  bool operator==(const RenderState&) const = default;
+};
+
+// One run of primitives of one kind, drawn under one transform and state.
+// Vertex data: vertex_count * layoutOf(attribs).stride floats in
+// Stream::data from data_offset. Indices: index_count entries in
+// Stream::indices from index_offset, relative to the batch's first vertex,
+// 1/2/3 per point/segment/triangle, in the winding GL gives them.
+struct Batch {
+  Primitive primitive = Primitive::Triangles;
+  uint32_t attribs = 0;
+  uint32_t vertex_count = 0;
+  uint32_t index_count = 0;
+  uint64_t data_offset = 0;
+  uint64_t index_offset = 0;
+  uint32_t transform = 0;  // index into Stream::transforms
+  uint32_t state = 0;      // index into Stream::states
+  Source source;
+};
+
+// Why a frame ended.
+enum class FrameEnd : uint8_t {
+  SwapBuffers = 0, ReadPixels = 1, CopyPixels = 2, CopyTexImage = 3, Finish = 4, Exit = 5,
+};
+constexpr uint32_t kFrameEndCount = 6;
+const char* frameEndName(FrameEnd e);
+
+struct Stream {
+  uint64_t frame = 0;    // the frame's number in its process, from 0
+  uint32_t context = 0;  // which GL context drew it, numbered from 1 in creation order
+  FrameEnd end = FrameEnd::SwapBuffers;
+  std::vector<Batch> batches;
+  std::vector<Transform> transforms;
+  std::vector<RenderState> states;
+  std::vector<float> data;
+  std::vector<uint32_t> indices;
+
+  // Empties the stream, keeping the capacity of its arrays for the next frame.
+  void clear();
+  size_t vertexCount() const;
+  const float* vertices(const Batch& b) const { return data.data() + b.data_offset; }
+  const uint32_t* batchIndices(const Batch& b) const { return indices.data() + b.index_offset; }
+};
+
+// Primitive counts per kind, vertex counts and sources of a stream.
+struct StreamStats {
+  uint64_t batches = 0, vertices = 0;
+  std::array<uint64_t, kPrimitiveCount> primitives{};         // by Primitive
+  std::array<uint64_t, kSourceKindCount> batches_by_source{};  // by SourceKind
+  uint64_t distinct_transforms = 0, distinct_modelviews = 0, distinct_states = 0;
+};
+StreamStats statsOf(const Stream& s);
+
+const char* primitiveName(Primitive p);
+const char* sourceKindName(SourceKind k);
+
+// Checks that every offset, count, index and reference of the stream is in
+// range; returns an empty string when it is, else the first problem found.
+std::string validate(const Stream& s);
+
+}  // namespace restyle::scene
