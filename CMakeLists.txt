@@ -26,9 +26,18 @@ add_library(restyle_warnings INTERFACE)
 target_compile_options(restyle_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter
                        $<$<COMPILE_LANGUAGE:CXX>:-Wno-missing-field-initializers>)
 
+set(RESTYLE_PRELOAD_PREFIX "")
 if(RESTYLE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # A sanitized layer preloaded into a program needs the ASan runtime
+    # loaded before it: restyle and the tests preload it first.
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                    OUTPUT_VARIABLE RESTYLE_ASAN_RUNTIME OUTPUT_STRIP_TRAILING_WHITESPACE)
+    add_compile_definitions(RESTYLE_ASAN_RUNTIME="${RESTYLE_ASAN_RUNTIME}")
+    set(RESTYLE_PRELOAD_PREFIX "${RESTYLE_ASAN_RUNTIME}:")
+  endif()
 endif()
 
 include_directories(${CMAKE_SOURCE_DIR})

@@ -148,6 +148,10 @@ int terminate(pid_t pid, double grace_s) {
 
 std::vector<std::pair<std::string, std::string>> preloadEnv(const std::string& layer) {
   std::string preload = layer;
+#ifdef RESTYLE_ASAN_RUNTIME
+  // A sanitizer build of the layer needs the ASan runtime loaded before it.
+  preload = std::string(RESTYLE_ASAN_RUNTIME) + ":" + preload;
+#endif
   if (const char* old = std::getenv("LD_PRELOAD"); old && *old) preload += std::string(":") + old;
   return {{"LD_PRELOAD", preload}};
 }

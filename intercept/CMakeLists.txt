@@ -9,9 +9,11 @@ add_custom_command(
   COMMENT "Generating GL/GLX entry points from the Khronos registry")
 add_custom_target(restyle_entrypoints DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/entrypoints.inc)
 
-# Pure pieces of the mirror, unit-tested on their own.
-add_library(restyle_assemble STATIC assemble.cpp convert.cpp)
-target_link_libraries(restyle_assemble PUBLIC restyle_scene PRIVATE restyle_warnings)
+# The state mirror: no GL calls, no process-wide state (layer.h's functions
+# are provided by layer.cpp in the library, and by a fake sink in tests).
+add_library(restyle_mirror STATIC assemble.cpp convert.cpp mirror.cpp mirror_arrays.cpp)
+target_link_libraries(restyle_mirror PUBLIC restyle_scene PRIVATE restyle_warnings)
+set_target_properties(restyle_mirror PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 
 add_library(restyle_layer SHARED
   ${CMAKE_CURRENT_BINARY_DIR}/entrypoints.inc
@@ -19,8 +21,6 @@ add_library(restyle_layer SHARED
   dispatch.cpp
   dlsym.cpp
   layer.cpp
-  mirror.cpp
-  mirror_arrays.cpp
   hooks_immediate.cpp
   hooks_arrays.cpp
   hooks_buffers.cpp
@@ -37,7 +37,7 @@ set_target_properties(restyle_layer PROPERTIES
   VISIBILITY_INLINES_HIDDEN ON
   LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/librestyle.map)
 target_include_directories(restyle_layer PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(restyle_layer PRIVATE restyle_assemble restyle_scene restyle_warnings Threads::Threads ${CMAKE_DL_LIBS})
+target_link_libraries(restyle_layer PRIVATE restyle_mirror restyle_scene restyle_warnings Threads::Threads ${CMAKE_DL_LIBS})
 # The layer lives inside someone else's process: its C++ runtime is its own
 # (static, hidden), only GL/GLX/EGL/OSMesa names and dlsym are exported, and
 # references to our own exports bind inside the library.

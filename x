@@ -1,0 +1,96 @@
+#!/usr/bin/env bash
+# The one entry script. Each command installs the Debian packages restyle
+# needs when some are missing (deps/debian-packages.txt), configures and
+# builds incrementally, then does its job.
+#
+#   ./x build [PRESET]   build (default preset: release, into build/)
+#   ./x test [PRESET]    build and run the tests (release; or asan, dev)
+#   ./x demo             run the bundled demo under the layer and describe a captured frame
+#   ./x bench            run the benchmarks and rewrite docs/performance.md
+#   ./x fuzz [SECONDS]   build the libFuzzer targets (clang) and fuzz each for SECONDS (60)
+set -euo pipefail
+cd "$(dirname "$0")"
+root=$(pwd)
+
+say() { printf '==> %s\n' "$*" >&2; }
+
+deps() {
+  local missing=()
+  while read -r pkg; do
+    [[ -z "$pkg" || "$pkg" == \#* ]] && continue
+    dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
+  done < deps/debian-packages.txt
+  if ((${#missing[@]})); then
+    say "installing Debian packages: ${missing[*]}"
+    local sudo=""
+    [[ $(id -u) -ne 0 ]] && sudo="sudo"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  fi
+}
+
+dir_of() {
+  case "$1" in
+    release) echo build ;;
+    *) echo "build-$1" ;;
+  esac
+}
+
+build() {
+  local preset=${1:-release}
+  deps
+  local dir; dir=$(dir_of "$preset")
+  if [[ ! -f "$dir/CMakeCache.txt" ]]; then
+    say "configuring ($preset)"
+    cmake --preset "$preset" >/dev/null
+  fi
+  say "building ($preset)"
+  if ! cmake --build "$dir" -j "$(nproc)" > "$dir/build.log" 2>&1; then
+    grep -E -B2 -A6 'error|Error' "$dir/build.log" | head -80 >&2 || tail -60 "$dir/build.log" >&2
+    say "build failed ($preset); full log: $dir/build.log"
+    exit 1
+  fi
+}
+
+cmd=${1:-help}
+shift || true
+case "$cmd" in
+  build)
+    build "${1:-release}"
+    ;;
+  test)
+    preset=${1:-release}
+    build "$preset"
+    export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d /tmp/restyle-runtime.XXXXXX)}
+    chmod 700 "$XDG_RUNTIME_DIR"
+    say "testing ($preset)"
+    # ctest's summary line is the last thing printed.
+    ctest --test-dir "$(dir_of "$preset")" -j "$(nproc)" --output-on-failure --timeout 300
+    ;;
+  demo)
+    build release
+    exec build/bin/restyle demo --out demo-out "$@"
+    ;;
+  bench)
+    build release
+    exec bench/run.sh "$@"
+    ;;
+  fuzz)
+    seconds=${1:-60}
+    build fuzz
+    for target in build-fuzz/bin/*_fuzz; do
+      name=$(basename "$target")
+      corpus="tests/fuzz/corpus/${name%_fuzz}"
+      work=$(mktemp -d)
+      say "fuzzing $name for ${seconds}s (corpus $corpus, new inputs in $work)"
+      "$target" -max_total_time="$seconds" -print_final_stats=1 "$work" "$corpus"
+    done
+    ;;
+  help|-h|--help)
+    sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'
+    ;;
+  *)
+    echo "x: unknown command '$cmd' (try ./x help)" >&2
+    exit 2
+    ;;
+esac
