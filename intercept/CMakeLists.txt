@@ -48,3 +48,5 @@ target_link_options(restyle_layer PRIVATE
   -Wl,-Bsymbolic-functions
   -Wl,--no-undefined)
 target_compile_options(restyle_layer PRIVATE -fno-semantic-interposition)
+# dlsym runs before a sanitizer runtime is initialized (see dlsym.cpp).
+set_source_files_properties(dlsym.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=all")

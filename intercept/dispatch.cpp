@@ -48,21 +48,6 @@ std::atomic<int> g_extra_count{0};
 constexpr const char* kRealLibraries[] = {"libGL.so.1", "libOpenGL.so.0", "libGLX.so.0", "libEGL.so.1",
                                           "libOSMesa.so.8"};
 
-using DlsymFn = void* (*)(void*, const char*);
-
-DlsymFn realDlsymFn() {
-  static std::atomic<DlsymFn> fn{nullptr};
-  DlsymFn f = fn.load(std::memory_order_acquire);
-  if (!f) {
-    // glibc 2.34 moved dlsym into libc with a new version; older ones have 2.2.5.
-    f = reinterpret_cast<DlsymFn>(dlvsym(RTLD_NEXT, "dlsym", "GLIBC_2.34"));
-    if (!f) f = reinterpret_cast<DlsymFn>(dlvsym(RTLD_NEXT, "dlsym", "GLIBC_2.2.5"));
-    if (!f) f = reinterpret_cast<DlsymFn>(dlvsym(RTLD_NEXT, "dlsym", "GLIBC_2.17"));  // aarch64
-    fn.store(f, std::memory_order_release);
-  }
-  return f;
-}
-
 using GetProcFn = void* (*)(const char*);
 
 // The driver's own lookup functions, for extension commands that the
@@ -80,11 +65,6 @@ void* realGetProc(const char* name) {
 bool isCommandIndex(Cmd c) { return uint32_t(c) < kCmdCount; }
 
 }  // namespace
-
-void* realDlsym(void* handle, const char* name) {
-  DlsymFn f = realDlsymFn();
-  return f ? f(handle, name) : nullptr;
-}
 
 void* realSymbol(const char* name) {
   if (void* p = realDlsym(RTLD_NEXT, name)) return p;

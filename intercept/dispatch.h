@@ -32,7 +32,7 @@ void missingReal(Cmd c);
 // way as realProc but uncached: callers cache it.
 void* realSymbol(const char* name);
 
-// The real dlsym of libc, never our interposed one.
+// The real dlsym of libc, never our interposed one (defined in dlsym.cpp).
 void* realDlsym(void* handle, const char* name);
 
 const char* commandName(Cmd c);

@@ -1,10 +1,14 @@
 // dlsym, interposed: programs that dlopen libGL and look names up (GLFW,
 // SDL, glad-style loaders) get our hooks for the names we hook, as they
 // would through glXGetProcAddress (apitrace does the same in its dlsym.cpp).
+//
+// This file is built without sanitizer instrumentation and uses no inline
+// library code: the sanitizer runtimes look up their real functions with
+// dlsym(RTLD_NEXT) before they are initialized, and instrumented code run
+// then would crash. Only GL names reach the instrumented rest of the layer.
 #include <dlfcn.h>
 #include <link.h>
-
-#include <cstring>
+#include <string.h>
 
 #include "intercept/dispatch.h"
 #include "intercept/layer.h"
@@ -13,9 +17,25 @@ namespace ri = restyle::intercept;
 
 namespace {
 
+using DlsymFn = void* (*)(void*, const char*);
+
+DlsymFn g_real_dlsym = nullptr;
+
+void* plainDlsym(void* handle, const char* name) {
+  DlsymFn f = __atomic_load_n(&g_real_dlsym, __ATOMIC_ACQUIRE);
+  if (!f) {
+    // glibc 2.34 moved dlsym into libc with a new version; older ones have 2.2.5.
+    f = reinterpret_cast<DlsymFn>(dlvsym(RTLD_NEXT, "dlsym", "GLIBC_2.34"));
+    if (!f) f = reinterpret_cast<DlsymFn>(dlvsym(RTLD_NEXT, "dlsym", "GLIBC_2.2.5"));
+    if (!f) f = reinterpret_cast<DlsymFn>(dlvsym(RTLD_NEXT, "dlsym", "GLIBC_2.17"));  // aarch64
+    __atomic_store_n(&g_real_dlsym, f, __ATOMIC_RELEASE);
+  }
+  return f ? f(handle, name) : nullptr;
+}
+
 bool isGlName(const char* n) {
   return (n[0] == 'g' && n[1] == 'l') || (n[0] == 'e' && n[1] == 'g' && n[2] == 'l') ||
-         std::strncmp(n, "OSMesa", 6) == 0;
+         strncmp(n, "OSMesa", 6) == 0;
 }
 
 // The GL implementation's own lookups must see the real functions: glvnd
@@ -24,34 +44,49 @@ bool isGlName(const char* n) {
 bool isGlImplementation(const void* caller) {
   Dl_info info;
   if (!dladdr(caller, &info) || !info.dli_fname) return false;
-  const char* base = std::strrchr(info.dli_fname, '/');
+  const char* base = strrchr(info.dli_fname, '/');
   base = base ? base + 1 : info.dli_fname;
-  static constexpr const char* kPrefixes[] = {"libGL", "libEGL", "libOpenGL", "libOSMesa", "libglapi",
-                                              "libgallium", "libvulkan", "libgbm", "librestyle"};
+  static const char* const kPrefixes[] = {"libGL", "libEGL", "libOpenGL", "libOSMesa", "libglapi",
+                                          "libgallium", "libvulkan", "libgbm", "librestyle"};
   for (const char* p : kPrefixes)
-    if (std::strncmp(base, p, std::strlen(p)) == 0) return true;
-  return std::strstr(base, "_dri.so") != nullptr;
+    if (strncmp(base, p, strlen(p)) == 0) return true;
+  return strstr(base, "_dri.so") != nullptr;
 }
 
 // RTLD_NEXT on behalf of the caller: the first object after the caller's in
-// load order that has the symbol. (Forwarding RTLD_NEXT from here would
-// search after this library instead of after the caller.)
+// load order that defines the symbol. (Forwarding RTLD_NEXT from here would
+// search after this library instead of after the caller.) A link_map is not
+// a usable dlsym handle for objects that were not dlopened, so each object is
+// reopened with RTLD_NOLOAD, and a hit counts only if that object itself
+// defines the symbol (a handle lookup also searches its dependencies).
 void* nextAfter(const void* caller, const char* name) {
   Dl_info info;
   struct link_map* self = nullptr;
   if (!dladdr1(caller, &info, reinterpret_cast<void**>(&self), RTLD_DL_LINKMAP) || !self)
-    return ri::realDlsym(RTLD_DEFAULT, name);
-  for (struct link_map* l = self->l_next; l; l = l->l_next)
-    if (void* p = ri::realDlsym(l, name)) return p;
+    return plainDlsym(RTLD_DEFAULT, name);
+  for (struct link_map* l = self->l_next; l; l = l->l_next) {
+    if (!l->l_name || !*l->l_name) continue;
+    void* h = dlopen(l->l_name, RTLD_LAZY | RTLD_NOLOAD);
+    if (!h) continue;
+    void* p = plainDlsym(h, name);
+    dlclose(h);
+    Dl_info where;
+    struct link_map* definer = nullptr;
+    if (p && dladdr1(p, &where, reinterpret_cast<void**>(&definer), RTLD_DL_LINKMAP) && definer == l) return p;
+  }
   return nullptr;
 }
 
 }  // namespace
 
+namespace restyle::intercept {
+void* realDlsym(void* handle, const char* name) { return plainDlsym(handle, name); }
+}  // namespace restyle::intercept
+
 extern "C" __attribute__((visibility("default"))) void* dlsym(void* handle, const char* name) {
   const void* caller = __builtin_return_address(0);
-  void* real = handle == RTLD_NEXT ? nextAfter(caller, name) : ri::realDlsym(handle, name);
-  if (!real || !name || !isGlName(name)) return real;
-  if (ri::config().inert || isGlImplementation(caller)) return real;
+  void* real = handle == RTLD_NEXT ? nextAfter(caller, name) : plainDlsym(handle, name);
+  if (!real || !isGlName(name) || isGlImplementation(caller)) return real;
+  if (ri::config().inert) return real;
   return ri::lookupResult(name, real);
 }

@@ -37,16 +37,19 @@ struct HookRegistrar {
     else ::restyle::intercept::missingReal(::restyle::intercept::Cmd::name);         \
   } while (0)
 
-// Runs `stmt` with `ctx` bound to the recording context, if any.
-#define RESTYLE_MIRROR(ctx, stmt)                                                            \
-  do {                                                                                       \
-    if (::restyle::intercept::Context* ctx = ::restyle::intercept::recordingContext()) {    \
-      try {                                                                                  \
-        stmt;                                                                                \
-      } catch (...) {                                                                        \
-        ::restyle::intercept::internalError(__func__);                                       \
-      }                                                                                      \
-    }                                                                                        \
+// Runs `stmt` with `ctx` bound to the recording context, if any. Nothing
+// thrown inside gets out: the layer logs once and stops recording.
+#define RESTYLE_MIRROR(ctx, stmt)                                                              \
+  do {                                                                                         \
+    if (::restyle::intercept::recording()) {                                                   \
+      try {                                                                                    \
+        if (::restyle::intercept::Context* ctx = ::restyle::intercept::recordingContext()) {  \
+          stmt;                                                                                \
+        }                                                                                      \
+      } catch (...) {                                                                          \
+        ::restyle::intercept::internalError(__func__);                                         \
+      }                                                                                        \
+    }                                                                                          \
   } while (0)
 
 // A void hook: forward, then run the mirror statement.

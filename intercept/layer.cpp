@@ -2,6 +2,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <pthread.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -34,6 +35,7 @@ struct Global {
   uint64_t next_frame = 0;
   uint64_t written = 0;
   bool capture_done = false;
+  bool forked_child = false;  // a fork() that did not exec: the capture is the parent's
   scene::CaptureWriter writer;
   int log_fd = 2;
 };
@@ -101,6 +103,10 @@ void initialize() {
       present && *present && std::strcmp(present, "passthrough") != 0)
     log("RESTYLE_PRESENT=%s is not available in this build; passing the program's rendering through", present);
   g->recording.store(c.record, std::memory_order_release);
+  ::pthread_atfork(nullptr, nullptr, [] {
+    g->forked_child = true;
+    g->recording.store(false);
+  });
   // The capture belongs to this process alone, not to programs it starts.
   for (const char* v : {"RESTYLE_CAPTURE", "RESTYLE_FRAMES", "RESTYLE_SKIP", "RESTYLE_NOTIFY_FD"}) ::unsetenv(v);
 }
@@ -159,7 +165,7 @@ void initDrawable(Context& c) {
 __attribute__((constructor)) void onLoad() { global(); }
 
 __attribute__((destructor)) void onUnload() {
-  if (!g || g->config.inert) return;
+  if (!g || g->config.inert || g->forked_child) return;
   try {
     // Geometry drawn since the last frame boundary (a program that never
     // swaps or finishes) becomes a last frame.
@@ -211,7 +217,7 @@ Context* recordingContext() {
   return t_current;
 }
 
-void contextCreated(const void* handle, const void* share) {
+void contextCreated(const void* handle, const void* share) try {
   Global& gl = global();
   if (!handle || !gl.config.record) return;
   std::lock_guard lock(gl.mutex);
@@ -224,9 +230,11 @@ void contextCreated(const void* handle, const void* share) {
     group = std::make_shared<ShareGroup>();
   }
   gl.shares[handle] = group;
+} catch (...) {
+  internalError(__func__);
 }
 
-void contextDestroyed(const void* handle) {
+void contextDestroyed(const void* handle) try {
   Global& gl = global();
   if (!handle || !gl.config.record) return;
   std::lock_guard lock(gl.mutex);
@@ -234,9 +242,11 @@ void contextDestroyed(const void* handle) {
   // current until it makes another current, as GL allows.
   gl.contexts.erase(handle);
   gl.shares.erase(handle);
+} catch (...) {
+  internalError(__func__);
 }
 
-void contextMadeCurrent(const void* handle, Context::Api api, bool ok) {
+void contextMadeCurrent(const void* handle, Context::Api api, bool ok) try {
   Global& gl = global();
   if (!ok || !gl.config.record) return;
   if (!handle) {
@@ -253,6 +263,8 @@ void contextMadeCurrent(const void* handle, Context::Api api, bool ok) {
   t_current = c;
   t_released = false;
   if (!c->drawableInitialized()) initDrawable(*c);
+} catch (...) {
+  internalError(__func__);
 }
 
 void submitFrame(scene::Stream& stream, bool dropped) {

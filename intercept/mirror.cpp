@@ -59,12 +59,6 @@ inline void putDouble(double d, uint32_t* out) { std::memcpy(out, &d, 8); }
 
 bool isFace(uint32_t f) { return f == GL_FRONT || f == GL_BACK || f == GL_FRONT_AND_BACK; }
 
-bool allFinite(const float* v, int n) {
-  for (int i = 0; i < n; ++i)
-    if (!std::isfinite(v[i])) return false;
-  return true;
-}
-
 }  // namespace
 
 Context::Context(uint32_t number, std::shared_ptr<ShareGroup> share, Api api)
@@ -887,9 +881,17 @@ void Context::emit(scene::Primitive prim, uint32_t attribs, const float* verts, 
 
 void Context::endFrame(scene::FrameEnd reason, bool always) {
   if (in_begin_) return;  // a swap or read inside glBegin/glEnd is an error
-  if (reason == scene::FrameEnd::SwapBuffers) saw_swap_ = true;
+  const bool swap = reason == scene::FrameEnd::SwapBuffers;
+  if (swap) saw_swap_ = true;
   const bool empty = stream_.batches.empty() && !frame_dropped_;
+  if (empty && swap && ended_by_read_) {
+    // The program read the finished image (glReadPixels, ...) and then
+    // swapped: that frame has already been handed on.
+    ended_by_read_ = false;
+    return;
+  }
   if (empty && !always) return;
+  ended_by_read_ = !swap;
   stream_.context = number_;
   stream_.end = reason;
   submitFrame(stream_, frame_dropped_);

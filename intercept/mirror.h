@@ -250,7 +250,7 @@ class Context {
 
   // The frame being recorded.
   scene::Stream stream_;
-  bool transform_dirty_ = true, state_dirty_ = true, frame_dropped_ = false;
+  bool transform_dirty_ = true, state_dirty_ = true, frame_dropped_ = false, ended_by_read_ = false;
   uint32_t transform_index_ = 0, state_index_ = 0;
   uint64_t frame_vertices_ = 0;
 
