@@ -1,0 +1,46 @@
+# GL test programs: small C11 programs, one per submission path, each
+# writing its image as PPM to argv[1] and "glGetError <checkpoint>: 0x...."
+# lines to stdout. They render through OSMesa (no display needed), except
+# app_glx, which needs an X server (the e2e tests start Xvfb for it).
+# Executables land in ${CMAKE_BINARY_DIR}/bin (CMAKE_RUNTIME_OUTPUT_DIRECTORY).
+
+add_library(restyle_app_common STATIC common.c)
+target_include_directories(restyle_app_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(restyle_app_common PUBLIC PkgConfig::OSMESA)
+if(TARGET restyle_warnings)
+  target_link_libraries(restyle_app_common PRIVATE restyle_warnings)
+endif()
+
+set(RESTYLE_OSMESA_APPS
+  app_immediate
+  app_lists
+  app_arrays
+  app_interleaved
+  app_vbo
+  app_twocontexts
+  app_procaddress
+  app_badinput
+)
+foreach(app IN LISTS RESTYLE_OSMESA_APPS)
+  add_executable(${app} ${app}.c)
+  target_link_libraries(${app} PRIVATE restyle_app_common PkgConfig::OSMESA)
+  if(TARGET restyle_warnings)
+    target_link_libraries(${app} PRIVATE restyle_warnings)
+  endif()
+endforeach()
+target_link_libraries(app_procaddress PRIVATE ${CMAKE_DL_LIBS})
+
+# app_glx: libGL + GLX + Xlib; common.c is compiled again without OSMesa so
+# that the process never loads libOSMesa next to libGL.
+find_package(OpenGL REQUIRED COMPONENTS OpenGL GLX)
+find_package(X11 REQUIRED)
+add_executable(app_glx app_glx.c common.c)
+target_compile_definitions(app_glx PRIVATE APP_NO_OSMESA)
+target_include_directories(app_glx PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(app_glx PRIVATE OpenGL::GL OpenGL::GLX X11::X11)
+if(TARGET restyle_warnings)
+  target_link_libraries(app_glx PRIVATE restyle_warnings)
+endif()
+
+# Every GL test program, for the e2e tests' dependencies.
+set(RESTYLE_TEST_APPS ${RESTYLE_OSMESA_APPS} app_glx CACHE INTERNAL "GL test programs")

@@ -1,0 +1,25 @@
+# End-to-end tests: the GL test programs (tests/apps/) and glxgears run
+# natively, under the preloaded layer (passthrough) and under
+# `restyle capture`; the .rsf files are checked with scene/ and against
+# `restyle info --json`. Needs the layer (restyle_layer, build/lib/librestyle.so),
+# the CLI (restyle, build/bin/restyle) and every app target.
+
+add_executable(restyle_e2e_tests e2e_test.cpp process.cpp)
+target_link_libraries(restyle_e2e_tests PRIVATE restyle_scene nlohmann_json::nlohmann_json GTest::gtest_main)
+if(TARGET restyle_warnings)
+  target_link_libraries(restyle_e2e_tests PRIVATE restyle_warnings)
+endif()
+target_include_directories(restyle_e2e_tests PRIVATE ${CMAKE_SOURCE_DIR})
+target_compile_definitions(restyle_e2e_tests PRIVATE
+  RESTYLE_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  RESTYLE_LIB_DIR="${CMAKE_BINARY_DIR}/lib")
+# The environment of the test (RESTYLE_TEST_ENV, a list: A=1;B=2) is given
+# to ctest as asked, but gtest_discover_tests (CMake 3.25) splits a list
+# value of PROPERTIES, so ctest only sets its first entry (TIMEOUT goes first
+# so that it survives). The test binary therefore also applies the whole
+# list to every child it starts (RESTYLE_E2E_CHILD_ENV, entries joined by \n).
+string(REPLACE ";" "\\n" RESTYLE_E2E_CHILD_ENV "${RESTYLE_TEST_ENV}")
+target_compile_definitions(restyle_e2e_tests PRIVATE RESTYLE_E2E_CHILD_ENV="${RESTYLE_E2E_CHILD_ENV}")
+gtest_discover_tests(restyle_e2e_tests PROPERTIES TIMEOUT 180 ENVIRONMENT "${RESTYLE_TEST_ENV}")
+add_dependencies(restyle_e2e_tests restyle restyle_layer
+  app_immediate app_lists app_arrays app_interleaved app_vbo app_twocontexts app_procaddress app_badinput app_glx)

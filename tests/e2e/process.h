@@ -1,0 +1,88 @@
+// Helpers for the end-to-end tests: running a child process with a hard
+// timeout, temporary directories, files, and a private Xvfb server.
+#pragma once
+
+#include <sys/types.h>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace restyle::e2e {
+
+// One change to the environment a child inherits: set (value) or remove (nullopt).
+struct EnvVar {
+  std::string name;
+  std::optional<std::string> value;
+};
+
+struct ProcResult {
+  bool started = false;    // false when fork/exec failed (error in err)
+  bool exited = false;     // exited normally (exit_code valid)
+  int exit_code = -1;
+  int term_signal = 0;     // the signal that ended it, when !exited
+  bool timed_out = false;  // killed because it ran past the timeout
+  double seconds = 0;      // wall time until it ended
+  std::string out, err;    // everything it wrote to stdout and stderr
+  // "exit 0", "signal 9 (timed out after 30 s)", ... for messages.
+  std::string describe() const;
+  bool ok() const { return started && exited && exit_code == 0 && !timed_out; }
+};
+
+// Runs argv[0] (a path; looked up in PATH when it has no '/') with argv,
+// stdin from /dev/null, stdout and stderr captured, in its own process group.
+// The child inherits this process's environment minus LD_PRELOAD and
+// DISPLAY, then env is applied in order. If it runs longer than timeout_s
+// the whole process group is killed with SIGKILL and timed_out is set.
+ProcResult run(const std::vector<std::string>& argv, const std::vector<EnvVar>& env = {},
+               double timeout_s = 30.0);
+
+// The full path of an executable found in PATH, or "" when there is none.
+std::string findInPath(const std::string& name);
+
+bool fileExists(const std::string& path);
+// Reads a whole file; false (and out empty) when it cannot be read.
+bool readFile(const std::string& path, std::string& out);
+
+// A fresh directory under $TMPDIR (or /tmp), removed with its contents on
+// destruction unless keep() was called.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::string& path() const { return path_; }
+  std::string file(const std::string& name) const { return path_ + "/" + name; }
+  void keep() { keep_ = true; }
+  // Names of the entries of the directory.
+  std::vector<std::string> list() const;
+
+ private:
+  std::string path_;
+  bool keep_ = false;
+};
+
+// A private X server: `Xvfb :N -screen 0 1024x768x24 -nolisten tcp` on the
+// first free display number from 90, retrying on the next number when
+// another server takes one first. Ready once its socket /tmp/.X11-unix/XN
+// exists and the display's lock file names our server's pid.
+class Xvfb {
+ public:
+  Xvfb() = default;
+  ~Xvfb() { stop(); }
+  Xvfb(const Xvfb&) = delete;
+  Xvfb& operator=(const Xvfb&) = delete;
+
+  bool start(std::string& error);
+  void stop();
+  bool running() const { return pid_ > 0; }
+  // ":N"
+  std::string display() const { return ":" + std::to_string(number_); }
+
+ private:
+  pid_t pid_ = -1;
+  int number_ = -1;
+};
+
+}  // namespace restyle::e2e
