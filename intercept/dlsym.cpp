@@ -33,8 +33,10 @@ void* plainDlsym(void* handle, const char* name) {
   return f ? f(handle, name) : nullptr;
 }
 
+// glBegin, glXSwapBuffers, eglMakeCurrent, OSMesaMakeCurrent; not glob.
 bool isGlName(const char* n) {
-  return (n[0] == 'g' && n[1] == 'l') || (n[0] == 'e' && n[1] == 'g' && n[2] == 'l') ||
+  auto upper = [](char c) { return c >= 'A' && c <= 'Z'; };
+  return (n[0] == 'g' && n[1] == 'l' && upper(n[2])) || (n[0] == 'e' && n[1] == 'g' && n[2] == 'l' && upper(n[3])) ||
          strncmp(n, "OSMesa", 6) == 0;
 }
 
@@ -64,6 +66,14 @@ void* nextAfter(const void* caller, const char* name) {
   struct link_map* self = nullptr;
   if (!dladdr1(caller, &info, reinterpret_cast<void**>(&self), RTLD_DL_LINKMAP) || !self)
     return plainDlsym(RTLD_DEFAULT, name);
+  // A sanitizer runtime looks up the functions it intercepts while it starts,
+  // when its own dlopen is not usable yet. It is loaded first, and nothing
+  // between it and this library defines those names: "next after this
+  // library" is the same answer.
+  const char* base = info.dli_fname ? strrchr(info.dli_fname, '/') : nullptr;
+  base = base ? base + 1 : (info.dli_fname ? info.dli_fname : "");
+  for (const char* runtime : {"libasan", "libubsan", "liblsan", "libtsan", "libclang_rt"})
+    if (strncmp(base, runtime, strlen(runtime)) == 0) return plainDlsym(RTLD_NEXT, name);
   for (struct link_map* l = self->l_next; l; l = l->l_next) {
     if (!l->l_name || !*l->l_name) continue;
     void* h = dlopen(l->l_name, RTLD_LAZY | RTLD_NOLOAD);
