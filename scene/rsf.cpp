@@ -187,8 +187,7 @@ bool CaptureWriter::open(const std::string& path, std::string& error) {
   file_ = std::fopen(tmp_.c_str(), "wb");
   if (!file_) { error = tmp_ + ": " + std::strerror(errno); return false; }
   frames_ = 0;
-  buffer_.clear();
-  buffer_.insert(buffer_.end(), kMagic, kMagic + sizeof kMagic);
+  buffer_.assign(kMagic, kMagic + sizeof kMagic);
   put(buffer_, kRsfVersion);
   put(buffer_, uint32_t(0));  // frame count, filled in by finish()
   if (std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size()) {

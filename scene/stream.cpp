@@ -1,7 +1,9 @@
 #include "scene/stream.h"
 
 #include <algorithm>
+#include <bit>
 #include <cstring>
+#include <optional>
 #include <unordered_set>
 
 namespace restyle::scene {
@@ -75,6 +77,47 @@ template <class T>
 std::string bytesOf(const T& v) {
   return std::string(reinterpret_cast<const char*>(&v), sizeof v);
 }
+
+// The largest index in a range of Stream::indices, for validate(). Batches
+// may share index ranges, so scanning every batch's range costs up to
+// batches x indices, quadratic in the size of a crafted file; past a budget
+// validate() asks this instead: the partial blocks at the ends of a range are
+// scanned, the whole blocks between come from a sparse table of block maxima.
+class RangeMax {
+ public:
+  static constexpr uint64_t kBlock = 1024;
+
+  RangeMax(const uint32_t* v, uint64_t n) : v_(v) {
+    const uint64_t blocks = n / kBlock;  // whole blocks only
+    std::vector<uint32_t> level(blocks);
+    for (uint64_t k = 0; k < blocks; ++k) level[k] = scan(k * kBlock, (k + 1) * kBlock);
+    table_.push_back(std::move(level));
+    // table_[j][k]: the largest index in blocks k .. k + 2^j - 1.
+    for (uint64_t w = 1; 2 * w <= blocks; w *= 2) {
+      const std::vector<uint32_t>& prev = table_.back();
+      std::vector<uint32_t> next(blocks - 2 * w + 1);
+      for (uint64_t k = 0; k < next.size(); ++k) next[k] = std::max(prev[k], prev[k + w]);
+      table_.push_back(std::move(next));
+    }
+  }
+
+  // The largest of indices [from, to); 0 for an empty range. to <= n.
+  uint32_t max(uint64_t from, uint64_t to) const {
+    const uint64_t lo = (from + kBlock - 1) / kBlock, hi = to / kBlock;  // whole blocks [lo, hi)
+    if (lo >= hi) return scan(from, to);
+    const uint32_t j = uint32_t(std::bit_width(hi - lo) - 1);
+    return std::max({scan(from, lo * kBlock), scan(hi * kBlock, to), table_[j][lo], table_[j][hi - (uint64_t(1) << j)]});
+  }
+
+ private:
+  uint32_t scan(uint64_t from, uint64_t to) const {
+    uint32_t m = 0;
+    for (uint64_t i = from; i < to; ++i) m = std::max(m, v_[i]);
+    return m;
+  }
+  const uint32_t* v_;
+  std::vector<std::vector<uint32_t>> table_;
+};
 }  // namespace
 
 StreamStats statsOf(const Stream& s) {
@@ -104,6 +147,12 @@ StreamStats statsOf(const Stream& s) {
 
 std::string validate(const Stream& s) {
   static constexpr uint32_t kPerPrim[kPrimitiveCount] = {1, 2, 3};
+  if (uint32_t(s.end) >= kFrameEndCount) return "bad frame end reason " + std::to_string(uint32_t(s.end));
+  // Indices scanned one by one so far, and how many may be before shared
+  // ranges are checked through a RangeMax.
+  uint64_t scanned = 0;
+  const uint64_t scan_budget = 2 * uint64_t(s.indices.size()) + 65536;
+  std::optional<RangeMax> range_max;
   for (size_t i = 0; i < s.batches.size(); ++i) {
     const Batch& b = s.batches[i];
     const std::string at = "batch " + std::to_string(i) + ": ";
@@ -119,6 +168,12 @@ std::string validate(const Stream& s) {
       return at + "vertex data out of range";
     if (b.index_offset > s.indices.size() || b.index_count > s.indices.size() - b.index_offset)
       return at + "indices out of range";
+    if (b.index_count > 2 * RangeMax::kBlock && scanned + b.index_count > scan_budget) {
+      if (!range_max) range_max.emplace(s.indices.data(), s.indices.size());
+      if (range_max->max(b.index_offset, b.index_offset + b.index_count) < b.vertex_count) continue;
+      // Else scan, to name the first index past the vertices.
+    }
+    scanned += b.index_count;
     const uint32_t* idx = s.indices.data() + b.index_offset;
     for (uint32_t k = 0; k < b.index_count; ++k)
       if (idx[k] >= b.vertex_count) return at + "index " + std::to_string(idx[k]) + " past the batch's vertices";

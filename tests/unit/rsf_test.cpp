@@ -1,0 +1,747 @@
+// Tests of the .rsf capture format (scene/rsf.h): exact round trips of
+// hand-built Streams, refusal of damaged or truncated files, and the
+// writer's atomic rename.
+#include "scene/rsf.h"
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <memory>
+#include <new>
+#include <string>
+#include <vector>
+
+// Records the largest single allocation made while armed, so that the
+// huge-count tests can check the loader never asks for gigabytes. A plain
+// pass-through to malloc/free otherwise.
+namespace {
+std::atomic<bool> g_track_allocs{false};
+std::atomic<size_t> g_largest_alloc{0};
+}  // namespace
+
+// Out of line, so that the compiler does not pair an inlined malloc with an
+// inlined free across new/delete and warn of a mismatch.
+[[gnu::noinline]] void* operator new(std::size_t n) {
+  if (g_track_allocs.load(std::memory_order_relaxed)) {
+    size_t cur = g_largest_alloc.load(std::memory_order_relaxed);
+    while (n > cur && !g_largest_alloc.compare_exchange_weak(cur, n)) {
+    }
+  }
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
+[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace restyle::scene {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Sizes of the pieces of the file, as rsf.h describes the layout.
+constexpr size_t kFileHeader = 16;    // magic, version, frame count
+constexpr size_t kFrameHeader = 60;   // tag, frame, context, end, 5 counts
+constexpr size_t kBatchBytes = 52;    // prim, kind, pad[6], 3 u32, 2 u64, 4 u32
+constexpr size_t kTransformBytes = sizeof(Transform);
+constexpr size_t kStateBytes = sizeof(RenderState);
+
+size_t frameBytes(const Stream& s) {
+  return kFrameHeader + kBatchBytes * s.batches.size() + kTransformBytes * s.transforms.size() +
+         kStateBytes * s.states.size() + 4 * s.data.size() + 4 * s.indices.size();
+}
+
+// ---------------------------------------------------------------------------
+// Sample streams with known values.
+
+Transform transform0() {
+  Transform t;
+  for (int i = 0; i < 4; ++i) t.modelview[i * 5] = 1.0f;
+  // glOrtho(0, 640, 0, 480, -1, 1)
+  t.projection = {2.0f / 640, 0, 0, 0, 0, 2.0f / 480, 0, 0, 0, 0, -1, 0, -1, -1, 0, 1};
+  t.viewport = {0, 0, 640, 480};
+  t.depth_range = {0.0f, 1.0f};
+  return t;
+}
+
+Transform transform1() {
+  Transform t;
+  for (int i = 0; i < 16; ++i) t.modelview[i] = float(i) * 0.25f - 1.0f;
+  t.modelview[15] = 1.0f;
+  // gluPerspective(60, 4/3, 1, 100)
+  t.projection = {1.299038f, 0, 0, 0, 0, 1.732051f, 0, 0, 0, 0, -1.020202f, -1, 0, 0, -2.020202f, 0};
+  t.viewport = {10, -20, 320, 240};
+  t.depth_range = {0.125f, 0.875f};
+  return t;
+}
+
+RenderState state1() {
+  RenderState st;
+  st.enables = kEnableLighting | kEnableColorMaterial | kEnableCullFace | kEnableDepthTest | kEnableBlend;
+  st.light_enables = 0x5;  // lights 0 and 2
+  st.lights[0].ambient = {0.1f, 0.2f, 0.3f, 1.0f};
+  st.lights[0].diffuse = {0.9f, 0.8f, 0.7f, 1.0f};
+  st.lights[0].position = {1.0f, 2.0f, 3.0f, 0.0f};
+  st.lights[2].spot_cutoff = 45.0f;
+  st.lights[2].spot_exponent = 8.0f;
+  st.lights[2].linear_attenuation = 0.5f;
+  st.material[0].shininess = 64.0f;
+  st.material[1].emission = {0.25f, 0.0f, 0.0f, 1.0f};
+  st.light_model_two_side = 1;
+  st.shade_model = 0x1D00;  // GL_FLAT
+  st.cull_face_mode = 0x0404;
+  st.polygon_mode_back = 0x1B01;
+  st.depth_func = 0x0203;
+  st.blend_src = 0x0302;
+  st.blend_dst = 0x0303;
+  st.line_width = 2.5f;
+  st.point_size = 4.0f;
+  st.texture_enables[0] = 0x2;
+  st.texture_enables[3] = 0x9;
+  st.texture_2d[0] = 17;
+  st.texture_2d[7] = 0xffffffffu;
+  return st;
+}
+
+// Frame 0: a triangle batch with normals and colours (a quad as two
+// triangles), a lines batch (a strip of 2 segments) and a points batch with
+// colours; transforms 0 and 1; the default state and state1().
+Stream sampleStream() {
+  Stream s;
+  s.frame = 41;
+  s.context = 2;
+  s.end = FrameEnd::ReadPixels;
+  s.transforms = {transform0(), transform1()};
+  s.states = {RenderState{}, state1()};
+
+  // Triangles: 4 vertices, stride 11 (pos 4, normal 3, color 4).
+  const float quad[4][11] = {
+      {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1},
+      {1, 0, 0, 1, 0, 0, 1, 0, 1, 0, 1},
+      {1, 1, 0, 1, 0, 0, 1, 0, 0, 1, 1},
+      {0, 1, 0, 1, 0, 0, 1, 1, 1, 1, 0.5f},
+  };
+  for (const auto& v : quad) s.data.insert(s.data.end(), std::begin(v), std::end(v));
+  // Lines: 3 vertices, position only. Includes values that must survive bit-exactly.
+  const float line[3][4] = {
+      {-0.0f, 1e-38f, 1.17549435e-38f, 1},
+      {3.4028235e38f, -3.4028235e38f, 1.4e-45f, 1},
+      {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(), 123.456f, 1},
+  };
+  for (const auto& v : line) s.data.insert(s.data.end(), std::begin(v), std::end(v));
+  // Points: 2 vertices, stride 8 (pos 4, color 4); one NaN coordinate.
+  const float pts[2][8] = {
+      {5, 6, 7, 1, 0.25f, 0.5f, 0.75f, 1},
+      {std::numeric_limits<float>::quiet_NaN(), -8, 9, 1, 1, 0, 0, 0},
+  };
+  for (const auto& v : pts) s.data.insert(s.data.end(), std::begin(v), std::end(v));
+
+  s.indices = {0, 1, 2, 0, 2, 3, /*lines*/ 0, 1, 1, 2, /*points*/ 1, 0};
+
+  Batch tri;
+  tri.primitive = Primitive::Triangles;
+  tri.attribs = kAttribNormal | kAttribColor;
+  tri.vertex_count = 4;
+  tri.index_count = 6;
+  tri.data_offset = 0;
+  tri.index_offset = 0;
+  tri.transform = 0;
+  tri.state = 1;
+  tri.source = {SourceKind::DisplayList, 7, 3};
+
+  Batch lines;
+  lines.primitive = Primitive::Lines;
+  lines.attribs = 0;
+  lines.vertex_count = 3;
+  lines.index_count = 4;
+  lines.data_offset = 44;
+  lines.index_offset = 6;
+  lines.transform = 1;
+  lines.state = 0;
+  lines.source = {SourceKind::BufferObject, 12, 0xfffffffeu};
+
+  Batch points;
+  points.primitive = Primitive::Points;
+  points.attribs = kAttribColor;
+  points.vertex_count = 2;
+  points.index_count = 2;
+  points.data_offset = 56;
+  points.index_offset = 10;
+  points.transform = 1;
+  points.state = 1;
+  points.source = {SourceKind::ClientArray, 0, 0};
+
+  s.batches = {tri, lines, points};
+  return s;
+}
+
+// Frame 1: an empty frame with large numbers in its header.
+Stream emptyStream() {
+  Stream s;
+  s.frame = 0x123456789abcdefull;
+  s.context = 0xfffffff0u;
+  s.end = FrameEnd::Exit;
+  return s;
+}
+
+std::vector<Stream> sampleFrames() { return {sampleStream(), emptyStream()}; }
+
+std::vector<uint8_t> captureBytes(const std::vector<Stream>& frames) {
+  uint8_t header[kFileHeader] = {'R', 'E', 'S', 'T', 'Y', 'L', 'E', 0x1a, 1, 0, 0, 0};
+  const uint32_t n = uint32_t(frames.size());
+  std::memcpy(header + 12, &n, 4);
+  std::vector<uint8_t> out(header, header + kFileHeader);
+  for (const Stream& s : frames) serializeStream(s, out);
+  return out;
+}
+
+template <class T>
+void poke(std::vector<uint8_t>& bytes, size_t at, T v) {
+  ASSERT_LE(at + sizeof v, bytes.size());
+  std::memcpy(bytes.data() + at, &v, sizeof v);
+}
+template <class T>
+T peek(const std::vector<uint8_t>& bytes, size_t at) {
+  T v{};
+  std::memcpy(&v, bytes.data() + at, sizeof v);
+  return v;
+}
+
+// Where things sit in captureBytes(sampleFrames()).
+constexpr size_t kFrame0 = kFileHeader;
+constexpr size_t kFrame0Batches = kFrame0 + kFrameHeader;
+size_t batchField(size_t batch, size_t field_offset) { return kFrame0Batches + batch * kBatchBytes + field_offset; }
+// Offsets inside a serialized batch.
+constexpr size_t kBPrim = 0, kBKind = 1, kBAttribs = 8, kBVertexCount = 12, kBIndexCount = 16, kBDataOffset = 20,
+                 kBIndexOffset = 28, kBTransform = 36, kBState = 40, kBSourceId = 44, kBSourceVersion = 48;
+size_t frame0Indices() {
+  const Stream s = sampleStream();
+  return kFrame0Batches + kBatchBytes * 3 + kTransformBytes * 2 + kStateBytes * 2 + 4 * s.data.size();
+}
+
+// ---------------------------------------------------------------------------
+// Exact comparison.
+
+void expectSameBits(const std::vector<float>& a, const std::vector<float>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    uint32_t x, y;
+    std::memcpy(&x, &a[i], 4);
+    std::memcpy(&y, &b[i], 4);
+    EXPECT_EQ(x, y) << "float " << i;
+  }
+}
+
+void expectSameStream(const Stream& want, const Stream& got) {
+  EXPECT_EQ(got.frame, want.frame);
+  EXPECT_EQ(got.context, want.context);
+  EXPECT_EQ(got.end, want.end);
+  ASSERT_EQ(got.batches.size(), want.batches.size());
+  for (size_t i = 0; i < want.batches.size(); ++i) {
+    SCOPED_TRACE("batch " + std::to_string(i));
+    const Batch& w = want.batches[i];
+    const Batch& g = got.batches[i];
+    EXPECT_EQ(g.primitive, w.primitive);
+    EXPECT_EQ(g.attribs, w.attribs);
+    EXPECT_EQ(g.vertex_count, w.vertex_count);
+    EXPECT_EQ(g.index_count, w.index_count);
+    EXPECT_EQ(g.data_offset, w.data_offset);
+    EXPECT_EQ(g.index_offset, w.index_offset);
+    EXPECT_EQ(g.transform, w.transform);
+    EXPECT_EQ(g.state, w.state);
+    EXPECT_EQ(g.source.kind, w.source.kind);
+    EXPECT_EQ(g.source.id, w.source.id);
+    EXPECT_EQ(g.source.version, w.source.version);
+  }
+  ASSERT_EQ(got.transforms.size(), want.transforms.size());
+  for (size_t i = 0; i < want.transforms.size(); ++i) {
+    EXPECT_TRUE(got.transforms[i] == want.transforms[i]) << "transform " << i;
+    EXPECT_EQ(std::memcmp(&got.transforms[i], &want.transforms[i], sizeof(Transform)), 0) << "transform " << i;
+  }
+  ASSERT_EQ(got.states.size(), want.states.size());
+  for (size_t i = 0; i < want.states.size(); ++i) {
+    EXPECT_TRUE(got.states[i] == want.states[i]) << "state " << i;
+    EXPECT_EQ(std::memcmp(&got.states[i], &want.states[i], sizeof(RenderState)), 0) << "state " << i;
+  }
+  expectSameBits(want.data, got.data);
+  EXPECT_EQ(got.indices, want.indices);
+}
+
+// ---------------------------------------------------------------------------
+// Fixture with a private temporary directory.
+
+class RsfFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string tmpl = (fs::path(::testing::TempDir()) / "rsf_test.XXXXXX").string();
+    ASSERT_NE(::mkdtemp(tmpl.data()), nullptr) << tmpl;
+    dir_ = tmpl;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::vector<std::string> entries() const {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+  static std::vector<uint8_t> readAll(const std::string& p) {
+    std::ifstream f(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+  }
+  static void writeAll(const std::string& p, const std::vector<uint8_t>& bytes) {
+    std::ofstream f(p, std::ios::binary | std::ios::trunc);
+    f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+  }
+  fs::path dir_;
+};
+
+// ---------------------------------------------------------------------------
+// Round trips
+
+TEST_F(RsfFile, SaveLoadRoundTripsEveryField) {
+  const std::vector<Stream> frames = sampleFrames();
+  ASSERT_EQ(validate(frames[0]), "");
+  std::string error;
+  ASSERT_TRUE(saveCapture(path("a.rsf"), frames, error)) << error;
+  EXPECT_EQ(error, "");
+
+  std::vector<Stream> loaded;
+  ASSERT_TRUE(loadCapture(path("a.rsf"), loaded, error)) << error;
+  ASSERT_EQ(loaded.size(), 2u);
+  expectSameStream(frames[0], loaded[0]);
+  expectSameStream(frames[1], loaded[1]);
+  EXPECT_TRUE(std::isnan(loaded[0].data[56 + 8]));
+  EXPECT_TRUE(std::signbit(loaded[0].data[44]));
+}
+
+TEST_F(RsfFile, FileLayout) {
+  const std::vector<Stream> frames = sampleFrames();
+  std::string error;
+  ASSERT_TRUE(saveCapture(path("a.rsf"), frames, error)) << error;
+  const std::vector<uint8_t> bytes = readAll(path("a.rsf"));
+  ASSERT_EQ(bytes.size(), kFileHeader + frameBytes(frames[0]) + frameBytes(frames[1]));
+  EXPECT_EQ(bytes, captureBytes(frames));
+  EXPECT_EQ(std::memcmp(bytes.data(), "RESTYLE\x1a", 8), 0);
+  EXPECT_EQ(peek<uint32_t>(bytes, 8), kRsfVersion);
+  EXPECT_EQ(peek<uint32_t>(bytes, 12), 2u);
+  EXPECT_EQ(std::memcmp(bytes.data() + kFrame0, "FRAM", 4), 0);
+  EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + 4), 41u);
+  EXPECT_EQ(peek<uint32_t>(bytes, kFrame0 + 12), 2u);
+  EXPECT_EQ(peek<uint32_t>(bytes, kFrame0 + 16), uint32_t(FrameEnd::ReadPixels));
+  EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + 20), 3u);   // batches
+  EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + 28), 2u);   // transforms
+  EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + 36), 2u);   // states
+  EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + 44), 72u);  // floats
+  EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + 52), 12u);  // indices
+  EXPECT_EQ(bytes[batchField(1, kBPrim)], uint8_t(Primitive::Lines));
+  EXPECT_EQ(bytes[batchField(1, kBKind)], uint8_t(SourceKind::BufferObject));
+  for (size_t i = 2; i < 8; ++i) EXPECT_EQ(bytes[batchField(1, i)], 0) << "pad byte " << i;
+  EXPECT_EQ(peek<uint32_t>(bytes, batchField(0, kBAttribs)), kAttribNormal | kAttribColor);
+  EXPECT_EQ(peek<uint32_t>(bytes, batchField(1, kBVertexCount)), 3u);
+  EXPECT_EQ(peek<uint32_t>(bytes, batchField(1, kBIndexCount)), 4u);
+  EXPECT_EQ(peek<uint64_t>(bytes, batchField(2, kBDataOffset)), 56u);
+  EXPECT_EQ(peek<uint64_t>(bytes, batchField(2, kBIndexOffset)), 10u);
+  EXPECT_EQ(peek<uint32_t>(bytes, batchField(2, kBTransform)), 1u);
+  EXPECT_EQ(peek<uint32_t>(bytes, batchField(0, kBState)), 1u);
+  EXPECT_EQ(peek<uint32_t>(bytes, batchField(0, kBSourceId)), 7u);
+  EXPECT_EQ(peek<uint32_t>(bytes, batchField(1, kBSourceVersion)), 0xfffffffeu);
+  EXPECT_EQ(peek<uint32_t>(bytes, frame0Indices() + 4 * 10), 1u);
+}
+
+TEST_F(RsfFile, WriterFrameByFrameMatchesSaveCapture) {
+  const std::vector<Stream> frames = sampleFrames();
+  std::string error;
+  CaptureWriter w;
+  EXPECT_FALSE(w.isOpen());
+  ASSERT_TRUE(w.open(path("b.rsf"), error)) << error;
+  EXPECT_TRUE(w.isOpen());
+  for (int rep = 0; rep < 3; ++rep)
+    for (const Stream& s : frames) ASSERT_TRUE(w.append(s, error)) << error;
+  EXPECT_EQ(w.frames(), 6u);
+  ASSERT_TRUE(w.finish(error)) << error;
+  EXPECT_FALSE(w.isOpen());
+
+  std::vector<Stream> loaded;
+  ASSERT_TRUE(loadCapture(path("b.rsf"), loaded, error)) << error;
+  ASSERT_EQ(loaded.size(), 6u);
+  for (size_t i = 0; i < 6; ++i) expectSameStream(frames[i % 2], loaded[i]);
+  std::vector<Stream> six;
+  for (int rep = 0; rep < 3; ++rep) six.insert(six.end(), frames.begin(), frames.end());
+  EXPECT_EQ(readAll(path("b.rsf")), captureBytes(six));
+}
+
+TEST_F(RsfFile, EmptyCapture) {
+  std::string error;
+  ASSERT_TRUE(saveCapture(path("empty.rsf"), {}, error)) << error;
+  EXPECT_EQ(readAll(path("empty.rsf")).size(), kFileHeader);
+  std::vector<Stream> loaded(3);
+  ASSERT_TRUE(loadCapture(path("empty.rsf"), loaded, error)) << error;
+  EXPECT_TRUE(loaded.empty());
+}
+
+TEST(Rsf, ParseCaptureInMemory) {
+  const std::vector<Stream> frames = sampleFrames();
+  const std::vector<uint8_t> bytes = captureBytes(frames);
+  std::vector<Stream> got;
+  std::string error;
+  ASSERT_TRUE(parseCapture(bytes.data(), bytes.size(), got, error)) << error;
+  ASSERT_EQ(got.size(), 2u);
+  expectSameStream(frames[0], got[0]);
+  expectSameStream(frames[1], got[1]);
+  // Serializing what was parsed gives the same bytes again.
+  EXPECT_EQ(captureBytes(got), bytes);
+}
+
+TEST(Rsf, ParseToleratesNullWhenEmpty) {
+  std::vector<Stream> got(1);
+  std::string error;
+  EXPECT_FALSE(parseCapture(nullptr, 0, got, error));
+  EXPECT_FALSE(error.empty());
+  EXPECT_TRUE(got.empty());
+}
+
+// ---------------------------------------------------------------------------
+// Refusals
+
+// Parses bytes from a heap copy of exactly their size, so that a sanitizer
+// catches any read past the end; expects refusal and returns the reason.
+std::string refusal(const std::vector<uint8_t>& bytes) {
+  std::unique_ptr<uint8_t[]> copy(new uint8_t[bytes.size() ? bytes.size() : 1]);
+  if (!bytes.empty()) std::memcpy(copy.get(), bytes.data(), bytes.size());
+  std::vector<Stream> frames(2);
+  std::string error;
+  const bool ok = parseCapture(bytes.empty() ? nullptr : copy.get(), bytes.size(), frames, error);
+  EXPECT_FALSE(ok);
+  EXPECT_TRUE(frames.empty());
+  EXPECT_FALSE(error.empty());
+  return ok ? std::string() : error;
+}
+
+void expectRefused(const std::vector<uint8_t>& bytes, const std::string& reason_part) {
+  const std::string why = refusal(bytes);
+  EXPECT_NE(why.find(reason_part), std::string::npos) << "reason: " << why;
+}
+
+TEST(RsfRefuse, EveryTruncation) {
+  const std::vector<uint8_t> bytes = captureBytes(sampleFrames());
+  ASSERT_GT(bytes.size(), 3000u);
+  for (size_t n = 0; n < bytes.size(); ++n) {
+    SCOPED_TRACE("prefix of " + std::to_string(n) + " bytes");
+    refusal(std::vector<uint8_t>(bytes.begin(), bytes.begin() + n));
+    if (::testing::Test::HasFailure()) break;
+  }
+}
+
+TEST(RsfRefuse, EveryTruncationOfSingleFrame) {
+  // With one frame the last array (indices) ends the file: each missing byte
+  // must be noticed there too.
+  const std::vector<uint8_t> bytes = captureBytes({sampleStream()});
+  for (size_t n = 0; n < bytes.size(); ++n) {
+    SCOPED_TRACE("prefix of " + std::to_string(n) + " bytes");
+    refusal(std::vector<uint8_t>(bytes.begin(), bytes.begin() + n));
+    if (::testing::Test::HasFailure()) break;
+  }
+}
+
+TEST(RsfRefuse, TruncatedBatchTable) {
+  // Cut inside the batch table: the batch count is refused before any batch is read.
+  const std::vector<uint8_t> bytes = captureBytes({sampleStream()});
+  for (size_t n = kFrame0Batches; n < kFrame0Batches + 3 * kBatchBytes; ++n)
+    expectRefused(std::vector<uint8_t>(bytes.begin(), bytes.begin() + n), "batch count 3 larger than the file");
+}
+
+TEST_F(RsfFile, TruncatedFileOnDisk) {
+  const std::vector<uint8_t> bytes = captureBytes(sampleFrames());
+  for (size_t n : {size_t(0), size_t(7), size_t(16), size_t(100), bytes.size() - 1}) {
+    writeAll(path("t.rsf"), std::vector<uint8_t>(bytes.begin(), bytes.begin() + n));
+    std::vector<Stream> frames;
+    std::string error;
+    EXPECT_FALSE(loadCapture(path("t.rsf"), frames, error)) << n;
+    EXPECT_TRUE(frames.empty());
+    EXPECT_EQ(error.rfind(path("t.rsf") + ": ", 0), 0u) << error;
+  }
+}
+
+TEST_F(RsfFile, MissingFile) {
+  std::vector<Stream> frames(1);
+  std::string error;
+  EXPECT_FALSE(loadCapture(path("nope.rsf"), frames, error));
+  EXPECT_TRUE(frames.empty());
+  EXPECT_NE(error.find(path("nope.rsf")), std::string::npos) << error;
+}
+
+TEST(RsfRefuse, BadMagic) {
+  std::vector<uint8_t> bytes = captureBytes(sampleFrames());
+  for (size_t i = 0; i < 8; ++i) {
+    std::vector<uint8_t> b = bytes;
+    b[i] ^= 0x20;
+    expectRefused(b, "bad magic");
+  }
+  expectRefused({'R', 'E', 'S', 'T'}, "bad magic");
+  expectRefused({}, "bad magic");
+  const std::string text = "P6\n640 480\n255\n................";
+  expectRefused(std::vector<uint8_t>(text.begin(), text.end()), "bad magic");
+}
+
+TEST(RsfRefuse, WrongVersion) {
+  std::vector<uint8_t> bytes = captureBytes(sampleFrames());
+  for (uint32_t v : {0u, 2u, 0x01000000u, 0xffffffffu}) {
+    poke(bytes, 8, v);
+    expectRefused(bytes, "unsupported capture version " + std::to_string(v));
+  }
+}
+
+class HugeCounts : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    g_largest_alloc = 0;
+    g_track_allocs = true;
+  }
+  void TearDown() override {
+    g_track_allocs = false;
+    EXPECT_LT(g_largest_alloc.load(), size_t(1) << 20) << "the loader allocated for a count the file cannot hold";
+  }
+  // A file holding one empty frame, with one count field overwritten.
+  static std::vector<uint8_t> withCount(size_t field_offset, uint64_t count, size_t extra = 64) {
+    std::vector<uint8_t> b = captureBytes({emptyStream()});
+    b.resize(b.size() + extra, 0);
+    std::memcpy(b.data() + field_offset, &count, sizeof count);
+    return b;
+  }
+};
+
+TEST_F(HugeCounts, FrameCount) {
+  std::vector<uint8_t> b = captureBytes({emptyStream()});
+  for (uint32_t n : {2u, 1000u, 0x10000000u, 0xffffffffu}) {
+    poke(b, 12, n);
+    const std::string why = refusal(b);
+    EXPECT_NE(why.find("frame count " + std::to_string(n) + " larger than the file"), std::string::npos) << why;
+  }
+}
+
+TEST_F(HugeCounts, ArrayCounts) {
+  const uint64_t counts[] = {1ull << 20, 1ull << 32, 1ull << 40, 1ull << 62, ~0ull, ~0ull / 4};
+  for (uint64_t n : counts) {
+    SCOPED_TRACE("count " + std::to_string(n));
+    expectRefused(withCount(kFrame0 + 20, n), "batch count " + std::to_string(n) + " larger than the file");
+    expectRefused(withCount(kFrame0 + 28, n), "transform count larger than the file");
+    expectRefused(withCount(kFrame0 + 36, n), "state count larger than the file");
+    expectRefused(withCount(kFrame0 + 44, n), "vertex data larger than the file");
+    expectRefused(withCount(kFrame0 + 52, n), "index count larger than the file");
+  }
+}
+
+TEST_F(HugeCounts, BatchVertexAndIndexCounts) {
+  // Counts inside a batch are checked against the arrays, not allocated.
+  std::vector<uint8_t> b = captureBytes(sampleFrames());
+  poke(b, batchField(0, kBVertexCount), 0xffffffffu);
+  expectRefused(b, "vertex data out of range");
+  b = captureBytes(sampleFrames());
+  poke(b, batchField(0, kBIndexCount), 0xfffffffcu);
+  expectRefused(b, "indices out of range");
+}
+
+TEST(RsfRefuse, TrailingGarbage) {
+  const std::vector<uint8_t> good = captureBytes(sampleFrames());
+  for (size_t extra : {1, 3, 60, 1000}) {
+    std::vector<uint8_t> b = good;
+    b.insert(b.end(), extra, 0xab);
+    expectRefused(b, std::to_string(extra) + " unexpected bytes after the last frame");
+  }
+  // A frame count lower than the frames present leaves the rest as trailing bytes.
+  std::vector<uint8_t> b = good;
+  poke(b, 12, 1u);
+  expectRefused(b, std::to_string(frameBytes(emptyStream())) + " unexpected bytes");
+}
+
+TEST(RsfRefuse, FlippedIndexByte) {
+  const std::vector<uint8_t> good = captureBytes(sampleFrames());
+  const size_t idx = frame0Indices();
+  ASSERT_EQ(peek<uint32_t>(good, idx + 4 * 7), 1u);  // lines batch, second index
+  // Index 7 belongs to the lines batch (3 vertices); 1 -> 0x01000001.
+  std::vector<uint8_t> b = good;
+  b[idx + 4 * 7 + 3] ^= 0x01;
+  expectRefused(b, "batch 1: index 16777217 past the batch's vertices");
+  // 1 -> 3: just past the end.
+  b = good;
+  b[idx + 4 * 7] ^= 0x02;
+  expectRefused(b, "batch 1: index 3 past the batch's vertices");
+  // A triangle index.
+  b = good;
+  b[idx + 4 * 5] ^= 0x80;  // 3 -> 131
+  expectRefused(b, "batch 0: index 131 past the batch's vertices");
+}
+
+TEST(RsfRefuse, FlippedBatchFields) {
+  const std::vector<uint8_t> good = captureBytes(sampleFrames());
+  auto flipped = [&](size_t at, uint8_t mask) {
+    std::vector<uint8_t> b = good;
+    b[at] ^= mask;
+    return b;
+  };
+  expectRefused(flipped(batchField(2, kBIndexOffset), 0x04), "batch 2: indices out of range");          // 10 -> 14
+  expectRefused(flipped(batchField(1, kBIndexOffset + 7), 0x80), "batch 1: indices out of range");      // huge
+  expectRefused(flipped(batchField(2, kBIndexCount), 0x01), "batch 2: indices out of range");           // 2 -> 3
+  expectRefused(flipped(batchField(0, kBIndexCount), 0x01), "batch 0: index count is not a multiple");  // 6 -> 7
+  expectRefused(flipped(batchField(1, kBIndexCount), 0x01), "batch 1: index count is not a multiple");  // 4 -> 5
+  expectRefused(flipped(batchField(1, kBTransform), 0x02), "batch 1: transform index out of range");
+  expectRefused(flipped(batchField(0, kBState + 3), 0x10), "batch 0: state index out of range");
+  expectRefused(flipped(batchField(2, kBDataOffset), 0x01), "batch 2: vertex data out of range");        // 56 -> 57
+  expectRefused(flipped(batchField(2, kBDataOffset + 7), 0x01), "batch 2: vertex data out of range");
+  expectRefused(flipped(batchField(2, kBAttribs), 0x01), "batch 2: vertex data out of range");           // + normal
+  expectRefused(flipped(batchField(1, kBAttribs + 1), 0x10), "batch 1: unknown attribute bits");
+  expectRefused(flipped(batchField(0, kBVertexCount), 0x08), "batch 0: vertex data out of range");       // 4 -> 12
+  expectRefused(flipped(batchField(0, kBVertexCount), 0x04), "batch 0: index 0 past the batch's vertices");  // 4 -> 0
+  expectRefused(flipped(batchField(0, kBPrim), 0x04), "unknown primitive kind 6");
+  expectRefused(flipped(batchField(1, kBKind), 0x04), "unknown source kind 6");
+  expectRefused(flipped(kFrame0, 0x01), "missing frame tag");
+  expectRefused(flipped(kFrame0 + 16, 0x08), "unknown frame end reason 9");
+  // The reason names the frame and where it starts.
+  const size_t frame1 = kFileHeader + frameBytes(sampleStream());
+  const std::string why = refusal(flipped(frame1 + 16, 0x40));  // Exit (5) -> 69
+  EXPECT_EQ(why, "frame 1 (byte " + std::to_string(frame1) + "): unknown frame end reason 69");
+}
+
+TEST(RsfRefuse, EveryFlippedByteIsSafe) {
+  // Flipping any bit of the header or the batch table either leaves a file
+  // that still validates or is refused; it never reads out of bounds.
+  const std::vector<uint8_t> good = captureBytes(sampleFrames());
+  const size_t end = kFrame0Batches + 3 * kBatchBytes;
+  for (size_t at = 0; at < end; ++at) {
+    for (int bit = 0; bit < 8; ++bit) {
+      std::vector<uint8_t> b = good;
+      b[at] ^= uint8_t(1u << bit);
+      std::vector<Stream> frames;
+      std::string error;
+      if (parseCapture(b.data(), b.size(), frames, error)) {
+        ASSERT_EQ(frames.size(), 2u);
+        EXPECT_EQ(validate(frames[0]), "") << at << ":" << bit;
+      } else {
+        EXPECT_FALSE(error.empty()) << at << ":" << bit;
+        EXPECT_TRUE(frames.empty());
+      }
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------
+// The writer
+
+TEST_F(RsfFile, FinishRenamesAtomically) {
+  const std::string p = path("c.rsf");
+  const std::string tmp = p + ".tmp." + std::to_string(::getpid());
+  std::string error;
+  CaptureWriter w;
+  ASSERT_TRUE(w.open(p, error)) << error;
+  EXPECT_FALSE(fs::exists(p));
+  EXPECT_TRUE(fs::exists(tmp));
+  ASSERT_TRUE(w.append(sampleStream(), error)) << error;
+  EXPECT_FALSE(fs::exists(p));
+  ASSERT_TRUE(w.append(emptyStream(), error)) << error;
+  EXPECT_FALSE(fs::exists(p));
+  EXPECT_EQ(entries(), std::vector<std::string>{"c.rsf.tmp." + std::to_string(::getpid())});
+  ASSERT_TRUE(w.finish(error)) << error;
+  EXPECT_TRUE(fs::exists(p));
+  EXPECT_FALSE(fs::exists(tmp));
+  EXPECT_EQ(entries(), std::vector<std::string>{"c.rsf"});
+  EXPECT_EQ(readAll(p), captureBytes(sampleFrames()));
+  // finish() twice is an error, and leaves the file alone.
+  EXPECT_FALSE(w.finish(error));
+  EXPECT_FALSE(error.empty());
+  EXPECT_EQ(entries(), std::vector<std::string>{"c.rsf"});
+}
+
+TEST_F(RsfFile, FinishReplacesExistingFile) {
+  const std::string p = path("d.rsf");
+  writeAll(p, {'o', 'l', 'd'});
+  std::string error;
+  CaptureWriter w;
+  ASSERT_TRUE(w.open(p, error)) << error;
+  ASSERT_TRUE(w.append(sampleStream(), error)) << error;
+  EXPECT_EQ(readAll(p), (std::vector<uint8_t>{'o', 'l', 'd'}));  // untouched until finish()
+  ASSERT_TRUE(w.finish(error)) << error;
+  EXPECT_EQ(readAll(p), captureBytes({sampleStream()}));
+  EXPECT_EQ(entries(), std::vector<std::string>{"d.rsf"});
+}
+
+TEST_F(RsfFile, AbandonLeavesNothing) {
+  std::string error;
+  CaptureWriter w;
+  ASSERT_TRUE(w.open(path("e.rsf"), error)) << error;
+  ASSERT_TRUE(w.append(sampleStream(), error)) << error;
+  EXPECT_EQ(entries().size(), 1u);
+  w.abandon();
+  EXPECT_FALSE(w.isOpen());
+  EXPECT_TRUE(entries().empty());
+  w.abandon();  // harmless when closed
+  EXPECT_FALSE(w.append(sampleStream(), error));
+  EXPECT_EQ(error, "capture not open");
+  EXPECT_FALSE(w.finish(error));
+  EXPECT_TRUE(entries().empty());
+}
+
+TEST_F(RsfFile, DestructorAbandons) {
+  std::string error;
+  {
+    CaptureWriter w;
+    ASSERT_TRUE(w.open(path("f.rsf"), error)) << error;
+    ASSERT_TRUE(w.append(sampleStream(), error)) << error;
+  }
+  EXPECT_TRUE(entries().empty());
+}
+
+TEST_F(RsfFile, ReopenAbandonsThePrevious) {
+  std::string error;
+  CaptureWriter w;
+  ASSERT_TRUE(w.open(path("g.rsf"), error)) << error;
+  ASSERT_TRUE(w.append(sampleStream(), error)) << error;
+  ASSERT_TRUE(w.open(path("h.rsf"), error)) << error;
+  EXPECT_EQ(w.frames(), 0u);
+  ASSERT_TRUE(w.append(emptyStream(), error)) << error;
+  ASSERT_TRUE(w.finish(error)) << error;
+  EXPECT_EQ(entries(), std::vector<std::string>{"h.rsf"});
+  EXPECT_EQ(readAll(path("h.rsf")), captureBytes({emptyStream()}));
+}
+
+TEST_F(RsfFile, OpenFailsInMissingDirectory) {
+  std::string error;
+  CaptureWriter w;
+  EXPECT_FALSE(w.open(path("no/such/dir/x.rsf"), error));
+  EXPECT_FALSE(error.empty());
+  EXPECT_FALSE(w.isOpen());
+  EXPECT_TRUE(entries().empty());
+  EXPECT_FALSE(saveCapture(path("no/x.rsf"), sampleFrames(), error));
+  EXPECT_TRUE(entries().empty());
+}
+
+TEST_F(RsfFile, FailedRenameLeavesNoTemporary) {
+  // PATH is a non-empty directory: the rename fails, and the temporary goes.
+  const std::string p = path("busy.rsf");
+  fs::create_directory(p);
+  writeAll(p + "/keep", {1});
+  std::string error;
+  CaptureWriter w;
+  ASSERT_TRUE(w.open(p, error)) << error;
+  ASSERT_TRUE(w.append(sampleStream(), error)) << error;
+  EXPECT_FALSE(w.finish(error));
+  EXPECT_NE(error.find(p), std::string::npos) << error;
+  EXPECT_FALSE(w.isOpen());
+  EXPECT_EQ(entries(), std::vector<std::string>{"busy.rsf"});
+}
+
+}  // namespace
+}  // namespace restyle::scene
