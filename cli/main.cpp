@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "scene/frame.h"
 #include "scene/rsf.h"
 
 extern char** environ;
@@ -158,34 +159,59 @@ std::vector<std::pair<std::string, std::string>> preloadEnv(const std::string& l
 
 // --- info ---------------------------------------------------------------
 
-nlohmann::json frameJson(const Stream& s) {
-  using restyle::scene::kPrimitiveCount;
-  using restyle::scene::kSourceKindCount;
-  const restyle::scene::StreamStats st = restyle::scene::statsOf(s);
+struct InfoOptions {
+  bool json = false;
+  restyle::scene::BuildOptions build;
+};
+
+nlohmann::json frameJson(const Stream& s, const restyle::scene::Frame& f) {
+  using namespace restyle::scene;
+  const StreamStats st = statsOf(s);
   nlohmann::json prims = nlohmann::json::object(), sources = nlohmann::json::object();
-  for (uint32_t p = 0; p < kPrimitiveCount; ++p)
-    prims[restyle::scene::primitiveName(restyle::scene::Primitive(p))] = st.primitives[p];
-  for (uint32_t k = 0; k < kSourceKindCount; ++k)
-    sources[restyle::scene::sourceKindName(restyle::scene::SourceKind(k))] = st.batches_by_source[k];
+  for (uint32_t p = 0; p < kPrimitiveCount; ++p) prims[primitiveName(Primitive(p))] = st.primitives[p];
+  for (uint32_t k = 0; k < kSourceKindCount; ++k) sources[sourceKindName(SourceKind(k))] = st.batches_by_source[k];
   nlohmann::json batches = nlohmann::json::array();
   for (const auto& b : s.batches) {
-    batches.push_back({{"primitive", restyle::scene::primitiveName(b.primitive)},
+    batches.push_back({{"primitive", primitiveName(b.primitive)},
                        {"vertices", b.vertex_count},
                        {"indices", b.index_count},
                        {"attribs", b.attribs},
                        {"transform", b.transform},
                        {"state", b.state},
-                       {"source", {{"kind", restyle::scene::sourceKindName(b.source.kind)},
-                                   {"id", b.source.id},
-                                   {"version", b.source.version}}}});
+                       {"source", {{"kind", sourceKindName(b.source.kind)}, {"id", b.source.id}, {"version", b.source.version}}}});
   }
   nlohmann::json modelviews = nlohmann::json::array();
   for (const auto& t : s.transforms) modelviews.push_back(t.modelview);
+  auto when = [&](uint32_t need, uint64_t value) -> nlohmann::json {
+    return (f.computed & need) ? nlohmann::json(value) : nlohmann::json(nullptr);
+  };
+  nlohmann::json computed = nlohmann::json::array(), times = nlohmann::json::object(), ids = nlohmann::json::array();
+  for (uint32_t k = 0; k < kNeedCount; ++k)
+    if (f.computed & (1u << k)) computed.push_back(needName(k));
+  for (const auto& t : f.times) times[t.step] = t.ms;
+  for (const auto& o : f.objects) ids.push_back(o.id);
   return {{"frame", s.frame},
           {"context", s.context},
-          {"end", restyle::scene::frameEndName(s.end)},
+          {"end", frameEndName(s.end)},
           {"batches", st.batches},
-          {"vertices", st.vertices},
+          {"vertices", when(kNeedLocations, f.vertices.size())},
+          {"locations", when(kNeedLocations, f.locations.size())},
+          {"triangles", when(kNeedLocations, f.triangles.size())},
+          {"degenerate", when(kNeedLocations, f.degenerate)},
+          {"dropped", when(kNeedLocations, f.dropped)},
+          {"lines", when(kNeedLocations, f.segments.size())},
+          {"points", when(kNeedLocations, f.points.size())},
+          {"edges", when(kNeedEdges, f.edges.size())},
+          {"boundary", when(kNeedEdges, f.boundary)},
+          {"nonmanifold", when(kNeedEdges, f.nonmanifold)},
+          {"silhouettes", when(kNeedSilhouettes, f.silhouettes)},
+          {"creases", when(kNeedCreases, f.creases)},
+          {"objects", when(kNeedObjects, f.objects.size())},
+          {"object_ids", (f.computed & kNeedObjects) ? ids : nlohmann::json(nullptr)},
+          {"cache_hits", f.cache_hits},
+          {"computed", computed},
+          {"times_ms", times},
+          {"stream_vertices", st.vertices},
           {"primitives", prims},
           {"sources", sources},
           {"distinct_transforms", st.distinct_transforms},
@@ -195,35 +221,52 @@ nlohmann::json frameJson(const Stream& s) {
           {"batch_list", batches}};
 }
 
-int runInfo(const std::string& path, bool json) {
+int runInfo(const std::string& path, const InfoOptions& o) {
+  using namespace restyle::scene;
   std::vector<Stream> frames;
   std::string error;
-  if (!restyle::scene::loadCapture(path, frames, error)) return fail(error);
-  if (json) {
-    nlohmann::json out = {{"file", path}, {"version", restyle::scene::kRsfVersion}, {"frames", nlohmann::json::array()}};
-    for (const Stream& s : frames) out["frames"].push_back(frameJson(s));
+  if (!loadCapture(path, frames, error)) return fail(error);
+  // Frames are built in order with one cache, as a live program's would be.
+  FrameCache cache;
+  std::vector<Frame> built(frames.size());
+  for (size_t i = 0; i < frames.size(); ++i) buildFrame(frames[i], o.build, built[i], &cache);
+  if (o.json) {
+    nlohmann::json out = {{"file", path}, {"version", kRsfVersion}, {"frames", nlohmann::json::array()}};
+    for (size_t i = 0; i < frames.size(); ++i) out["frames"].push_back(frameJson(frames[i], built[i]));
     std::printf("%s\n", out.dump(2).c_str());
     return 0;
   }
+  auto count = [](const Frame& f, uint32_t need, uint64_t v) {
+    return (f.computed & need) ? std::to_string(v) : std::string("-");
+  };
   std::printf("%s: %zu frame%s\n", path.c_str(), frames.size(), frames.size() == 1 ? "" : "s");
-  for (const Stream& s : frames) {
-    const auto st = restyle::scene::statsOf(s);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const Stream& s = frames[i];
+    const Frame& f = built[i];
+    const auto st = statsOf(s);
     std::printf("frame %llu (context %u, ended by %s)\n", static_cast<unsigned long long>(s.frame), s.context,
-                restyle::scene::frameEndName(s.end));
-    std::printf("  batches     %llu\n", static_cast<unsigned long long>(st.batches));
-    std::printf("  vertices    %llu\n", static_cast<unsigned long long>(st.vertices));
-    std::printf("  primitives  %llu points, %llu lines, %llu triangles\n",
+                frameEndName(s.end));
+    std::printf("  stream      %llu batches, %llu vertices: %llu points, %llu lines, %llu triangles\n",
+                static_cast<unsigned long long>(st.batches), static_cast<unsigned long long>(st.vertices),
                 static_cast<unsigned long long>(st.primitives[0]), static_cast<unsigned long long>(st.primitives[1]),
                 static_cast<unsigned long long>(st.primitives[2]));
     std::printf("  sources    ");
-    for (uint32_t k = 0; k < restyle::scene::kSourceKindCount; ++k)
-      std::printf(" %s %llu", restyle::scene::sourceKindName(restyle::scene::SourceKind(k)),
-                  static_cast<unsigned long long>(st.batches_by_source[k]));
+    for (uint32_t k = 0; k < kSourceKindCount; ++k)
+      std::printf(" %s %llu", sourceKindName(SourceKind(k)), static_cast<unsigned long long>(st.batches_by_source[k]));
     std::printf(" (batches)\n");
-    std::printf("  matrices    %llu distinct transforms, %llu distinct modelviews\n",
+    std::printf("  matrices    %llu distinct transforms, %llu distinct modelviews; %llu distinct states\n",
                 static_cast<unsigned long long>(st.distinct_transforms),
-                static_cast<unsigned long long>(st.distinct_modelviews));
-    std::printf("  states      %llu distinct\n", static_cast<unsigned long long>(st.distinct_states));
+                static_cast<unsigned long long>(st.distinct_modelviews),
+                static_cast<unsigned long long>(st.distinct_states));
+    std::printf("  scene       %zu locations, %zu vertices, %zu triangles (%llu degenerate), %zu lines, %zu points\n",
+                f.locations.size(), f.vertices.size(), f.triangles.size(), static_cast<unsigned long long>(f.degenerate),
+                f.segments.size(), f.points.size());
+    std::printf("  edges       %s (boundary %s, non-manifold %s), silhouettes %s, creases %s\n",
+                count(f, kNeedEdges, f.edges.size()).c_str(), count(f, kNeedEdges, f.boundary).c_str(),
+                count(f, kNeedEdges, f.nonmanifold).c_str(), count(f, kNeedSilhouettes, f.silhouettes).c_str(),
+                count(f, kNeedCreases, f.creases).c_str());
+    std::printf("  objects     %zu (%llu from the cache)\n", f.objects.size(),
+                static_cast<unsigned long long>(f.cache_hits));
   }
   return 0;
 }
@@ -326,7 +369,7 @@ int runDemo(const std::string& out_dir, const std::string& size, uint64_t frames
                                 (fs::path(out_dir) / "demo.png").string()});
   if (rc != 0) return rc;
   std::fprintf(stderr, "restyle: the demo's own image: %s\n", (fs::path(out_dir) / "demo.png").c_str());
-  return runInfo(rsf, false);
+  return runInfo(rsf, InfoOptions{});
 }
 
 }  // namespace
@@ -359,21 +402,42 @@ int main(int argc, char** argv) {
 
   auto* info = app.add_subcommand("info", "Describe a capture file");
   info->footer(R"(
-Per frame: its number, context and what ended it; batches; vertices;
-primitives by kind (points, lines = segments, triangles); batches by source
-(immediate, client_array, buffer_object, display_list); distinct transforms
-and modelviews; distinct render states. --json prints one object:
-{"file", "version", "frames": [{"frame", "context", "end", "batches",
-"vertices", "primitives": {"points", "lines", "triangles"}, "sources":
-{"immediate", "client_array", "buffer_object", "display_list"},
-"distinct_transforms", "distinct_modelviews", "distinct_states",
-"transforms": [modelview, ...], "batch_list": [{"primitive", "vertices",
-"indices", "attribs", "transform", "state", "source": {"kind", "id",
-"version"}}]}]}.)");
-  std::string info_path;
-  bool json = false;
+Each frame's Stream is rebuilt as a scene (welded eye-space locations, edges
+with their faces and flags, objects), computing only what --needs asks for;
+frames are built in order with one cache, so unchanged geometry is reused.
+--json prints one object {"file", "version", "frames": [...]}; each frame
+has these fields (stable names; a count that was not computed is null):
+  frame, context, end        the frame's number, GL context, what ended it
+  batches                    batches in the Stream
+  vertices, locations        distinct vertices (location + attributes) and
+                             welded locations
+  triangles, degenerate      triangles, and those without 3 distinct locations
+  dropped                    primitives dropped for NaN/Inf positions
+  lines, points              the program's line segments and points
+  edges, boundary, nonmanifold
+                             edges; with one face; with three or more
+  silhouettes, creases       flagged edges (creases: --crease-deg, default 60)
+  objects, object_ids        objects (split where the modelview changes) and
+                             their ids, stable across frames
+  cache_hits                 objects reused from earlier frames
+  computed                   the steps computed, times_ms: step -> ms
+  stream_vertices, primitives {points, lines, triangles}, sources
+  {immediate, client_array, buffer_object, display_list} (batches),
+  distinct_transforms, distinct_modelviews, distinct_states, transforms
+  (modelviews), batch_list [{primitive, vertices, indices, attribs,
+  transform, state, source {kind, id, version}}]: the Stream itself.)");
+  std::string info_path, needs_list = "all";
+  InfoOptions io;
   info->add_option("file", info_path, "FILE.rsf")->required();
-  info->add_flag("--json", json, "Print JSON");
+  info->add_flag("--json", io.json, "Print JSON");
+  info->add_option("--needs", needs_list,
+                   "What to compute, comma-separated: all, locations, edges, face_normals, silhouettes, creases, "
+                   "vertex_normals, smooth_normals, screen, objects (default: all)");
+  info->add_option("--crease-deg", io.build.crease_degrees, "Crease threshold in degrees (default 60)")
+      ->check(CLI::Range(0.0, 180.0));
+  info->add_option("--weld-tolerance", io.build.weld_tolerance,
+                   "Welding tolerance relative to the geometry's extent (default 1e-6)")
+      ->check(CLI::Range(0.0, 0.1));
 
   auto* demo = app.add_subcommand("demo", "Run the bundled demo under the layer, capture its last frame, describe it");
   std::string demo_out = "demo-out", demo_size = "640x480";
@@ -389,7 +453,11 @@ and modelviews; distinct render states. --json prints one object:
   }
   if (*run) return runProgram(present, record, program);
   if (*capture) return runCapture(co, program);
-  if (*info) return runInfo(info_path, json);
+  if (*info) {
+    std::string error;
+    if (!restyle::scene::parseNeeds(needs_list, io.build.needs, error)) return fail("--needs: " + error);
+    return runInfo(info_path, io);
+  }
   if (*demo) return runDemo(demo_out, demo_size, demo_frames);
   return 0;
 }

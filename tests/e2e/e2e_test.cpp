@@ -400,12 +400,12 @@ class E2E : public testing::Test {
       const nlohmann::json& f = j["frames"][i];
       const StreamStats st = scene::statsOf(frames[i]);
       ASSERT_TRUE(f.is_object());
-      for (const char* key : {"batches", "vertices", "primitives", "sources", "distinct_modelviews"})
+      for (const char* key : {"batches", "stream_vertices", "primitives", "sources", "distinct_modelviews"})
         ASSERT_TRUE(f.contains(key)) << "missing \"" << key << "\": " << f.dump();
       ASSERT_TRUE(f["batches"].is_number_integer());
       EXPECT_EQ(f["batches"].get<uint64_t>(), st.batches);
-      ASSERT_TRUE(f["vertices"].is_number_integer());
-      EXPECT_EQ(f["vertices"].get<uint64_t>(), st.vertices);
+      ASSERT_TRUE(f["stream_vertices"].is_number_integer());
+      EXPECT_EQ(f["stream_vertices"].get<uint64_t>(), st.vertices);
       ASSERT_TRUE(f["primitives"].is_object());
       for (uint32_t k = 0; k < 3; ++k) {
         ASSERT_TRUE(f["primitives"].contains(kPrim[k]) && f["primitives"][kPrim[k]].is_number_integer()) << kPrim[k];

@@ -1,0 +1,1032 @@
+// Scene reconstruction: a Stream to a Frame (HijackGL §3: welded locations,
+// edges with their faces, silhouettes and creases; Mohr & Gleicher §3).
+//
+// The work is split by object (a run of batches under one modelview and
+// projection). Each object's object-space mesh (welded locations, vertices,
+// primitives, edges with their faces, face normals) depends only on its
+// data, so it is cached across frames; only the matrices and the view-
+// dependent flags are redone per frame. Objects are then joined in eye
+// space at their open locations (those on a boundary edge, a line or a
+// point): a cube drawn as six quads under six matrices becomes one closed
+// mesh of 8 locations.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "scene/frame.h"
+#include "scene/weld.h"
+
+namespace restyle::scene {
+
+// ---------------------------------------------------------------------------
+// Needs.
+
+namespace {
+constexpr const char* kNeedNames[kNeedCount] = {"locations", "edges",         "face_normals",
+                                                "silhouettes", "creases",      "vertex_normals",
+                                                "smooth_normals", "screen",    "objects"};
+}
+
+const char* needName(uint32_t bit_index) { return bit_index < kNeedCount ? kNeedNames[bit_index] : "?"; }
+
+uint32_t closeNeeds(uint32_t n) {
+  n |= kNeedLocations;
+  if (n & (kNeedSilhouettes | kNeedCreases)) n |= kNeedEdges | kNeedFaceNormals;
+  if (n & kNeedSmoothNormals) n |= kNeedFaceNormals;
+  return n & kNeedAll;
+}
+
+bool parseNeeds(const std::string& list, uint32_t& needs, std::string& error) {
+  needs = 0;
+  size_t at = 0;
+  while (at <= list.size()) {
+    const size_t comma = std::min(list.find(',', at), list.size());
+    const std::string name = list.substr(at, comma - at);
+    at = comma + 1;
+    if (name.empty()) continue;
+    if (name == "all") { needs |= kNeedAll; continue; }
+    uint32_t k = 0;
+    while (k < kNeedCount && name != kNeedNames[k]) ++k;
+    if (k == kNeedCount) {
+      error = "unknown need '" + name + "' (known: all";
+      for (const char* n : kNeedNames) error += std::string(", ") + n;
+      error += ")";
+      return false;
+    }
+    needs |= 1u << k;
+  }
+  needs = closeNeeds(needs);
+  return true;
+}
+
+void Frame::clear() {
+  computed = 0;
+  times.clear();
+  locations.clear();
+  vertices.clear();
+  normals.clear();
+  colors.clear();
+  texcoords.clear();
+  triangles.clear();
+  segments.clear();
+  points.clear();
+  degenerate = dropped = 0;
+  edges.clear();
+  edge_faces.clear();
+  boundary = nonmanifold = silhouettes = creases = 0;
+  face_normals.clear();
+  corner_normals.clear();
+  screen.clear();
+  objects.clear();
+  cache_hits = 0;
+}
+
+// ---------------------------------------------------------------------------
+// The cached object-space mesh.
+
+struct FrameCache::Mesh {
+  uint64_t fingerprint = 0;  // of the object-space data: the object's id
+  bool has_edges = false;
+  // Per Stream vertex of the object's batches, in order: its local vertex
+  // (kNone when its position is not finite).
+  std::vector<uint32_t> stream_vertex;
+  // Local vertices: a local location and the Stream vertex holding its
+  // attribute values (batch index relative to the object, vertex in batch).
+  std::vector<uint32_t> vertex_location;
+  std::vector<std::array<uint32_t, 2>> vertex_source;
+  std::vector<uint64_t> vertex_attributes;  // hash of the attribute values, for joining objects
+  // Local locations, object space (x/w, y/w, z/w), and which may weld with
+  // other objects.
+  std::vector<std::array<double, 3>> positions;
+  std::vector<uint8_t> open;
+  std::vector<std::array<uint32_t, 3>> triangles;  // local vertices
+  std::vector<uint8_t> triangle_flags;
+  std::vector<std::array<float, 3>> face_normals;  // object space, unit or zero
+  std::vector<std::array<uint32_t, 2>> segments;
+  std::vector<uint32_t> points;
+  uint64_t dropped = 0;
+  // Local edges (ascending local locations) and their faces.
+  std::vector<std::array<uint32_t, 2>> edges;
+  std::vector<uint32_t> edge_first, edge_count, edge_faces;
+  std::vector<std::array<uint32_t, 3>> triangle_edges;
+  std::vector<uint32_t> segment_edges;
+
+  size_t bytes() const {
+    return stream_vertex.size() * 4 + vertex_location.size() * 12 + positions.size() * 25 + triangles.size() * 41 +
+           segments.size() * 12 + points.size() * 4 + edges.size() * 16 + edge_faces.size() * 4 +
+           triangle_edges.size() * 12 + sizeof(Mesh);
+  }
+};
+
+void FrameCache::clear() {
+  lru_.clear();
+  map_.clear();
+  bytes_ = 0;
+}
+
+std::shared_ptr<const FrameCache::Mesh> FrameCache::find(uint64_t key) {
+  auto it = map_.find(key);
+  if (it == map_.end()) return nullptr;
+  lru_.splice(lru_.begin(), lru_, it->second.first);
+  return it->second.second;
+}
+
+// Evicted meshes stay alive while a frame being built holds them.
+std::shared_ptr<const FrameCache::Mesh> FrameCache::insert(uint64_t key, Mesh&& mesh) {
+  auto m = std::make_shared<Mesh>(std::move(mesh));
+  const size_t b = m->bytes();
+  if (auto it = map_.find(key); it != map_.end()) {
+    bytes_ -= it->second.second->bytes();
+    lru_.erase(it->second.first);
+    map_.erase(it);
+  }
+  lru_.push_front(key);
+  map_[key] = {lru_.begin(), m};
+  bytes_ += b;
+  // Drop the least recently used, but never the entry just inserted (the
+  // frame being built holds it).
+  while (bytes_ > max_bytes_ && lru_.size() > 1) {
+    const uint64_t victim = lru_.back();
+    auto it = map_.find(victim);
+    bytes_ -= it->second.second->bytes();
+    map_.erase(it);
+    lru_.pop_back();
+  }
+  return m;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using D3 = std::array<double, 3>;
+
+D3 sub(const D3& a, const D3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+D3 cross(const D3& a, const D3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+double dot(const D3& a, const D3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+double length(const D3& a) { return std::sqrt(dot(a, a)); }
+D3 normalized(const D3& a) {
+  const double l = length(a);
+  if (!(l > 0) || !std::isfinite(l)) return {0, 0, 0};
+  return {a[0] / l, a[1] / l, a[2] / l};
+}
+std::array<float, 3> toFloat(const D3& a) { return {float(a[0]), float(a[1]), float(a[2])}; }
+D3 toDouble(const std::array<float, 3>& a) { return {a[0], a[1], a[2]}; }
+
+// Upper 3x3 of a column-major 4x4: m(r, c) = a[c * 4 + r].
+struct M3 {
+  double m[3][3];
+  D3 apply(const D3& v) const {
+    return {m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2], m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+            m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2]};
+  }
+};
+M3 upper(const std::array<float, 16>& a) {
+  M3 r;
+  for (int row = 0; row < 3; ++row)
+    for (int c = 0; c < 3; ++c) r.m[row][c] = a[c * 4 + row];
+  return r;
+}
+// The cofactor matrix: transforms cross products (and so normals) exactly,
+// defined even for singular matrices.
+M3 cofactor(const M3& a) {
+  const auto& m = a.m;
+  M3 c;
+  c.m[0][0] = m[1][1] * m[2][2] - m[1][2] * m[2][1];
+  c.m[0][1] = m[1][2] * m[2][0] - m[1][0] * m[2][2];
+  c.m[0][2] = m[1][0] * m[2][1] - m[1][1] * m[2][0];
+  c.m[1][0] = m[0][2] * m[2][1] - m[0][1] * m[2][2];
+  c.m[1][1] = m[0][0] * m[2][2] - m[0][2] * m[2][0];
+  c.m[1][2] = m[0][1] * m[2][0] - m[0][0] * m[2][1];
+  c.m[2][0] = m[0][1] * m[1][2] - m[0][2] * m[1][1];
+  c.m[2][1] = m[0][2] * m[1][0] - m[0][0] * m[1][2];
+  c.m[2][2] = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+  return c;
+}
+double determinant(const M3& a) {
+  const auto& m = a.m;
+  return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+         m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+}
+
+std::array<double, 4> mul4(const std::array<float, 16>& a, const std::array<double, 4>& v) {
+  std::array<double, 4> r{};
+  for (int row = 0; row < 4; ++row)
+    r[row] = a[row] * v[0] + a[4 + row] * v[1] + a[8 + row] * v[2] + a[12 + row] * v[3];
+  return r;
+}
+
+bool isOrthographic(const std::array<float, 16>& p) { return p[3] == 0 && p[7] == 0 && p[11] == 0; }
+
+// Open-addressing map from a 64-bit key to a 32-bit value, reused across calls.
+class KeyMap {
+ public:
+  void reset(size_t expected) {
+    size_t cap = 64;
+    while (cap < expected * 2) cap <<= 1;
+    keys_.assign(cap, kEmptyKey);
+    values_.resize(cap);
+    used_ = 0;
+  }
+  // Returns the value for key, inserting `value` when absent (inserted = true).
+  uint32_t findOrInsert(uint64_t key, uint32_t value, bool& inserted) {
+    if (key == kEmptyKey) key = kEmptyKey - 1;  // the one key that cannot be stored: folded
+    if ((used_ + 1) * 2 > keys_.size()) grow();
+    const size_t mask = keys_.size() - 1;
+    for (size_t at = mix64(key) & mask;; at = (at + 1) & mask) {
+      if (keys_[at] == key) { inserted = false; return values_[at]; }
+      if (keys_[at] == kEmptyKey) {
+        keys_[at] = key;
+        values_[at] = value;
+        ++used_;
+        inserted = true;
+        return value;
+      }
+    }
+  }
+
+ private:
+  static constexpr uint64_t kEmptyKey = ~uint64_t(0);
+  void grow() {
+    std::vector<uint64_t> k;
+    std::vector<uint32_t> v;
+    k.swap(keys_);
+    v.swap(values_);
+    keys_.assign(k.size() * 2, kEmptyKey);
+    values_.resize(k.size() * 2);
+    used_ = 0;
+    bool ignored;
+    for (size_t i = 0; i < k.size(); ++i)
+      if (k[i] != kEmptyKey) findOrInsert(k[i], v[i], ignored);
+  }
+  std::vector<uint64_t> keys_;
+  std::vector<uint32_t> values_;
+  size_t used_ = 0;
+};
+
+uint64_t pairKey(uint32_t a, uint32_t b) { return (uint64_t(std::min(a, b)) << 32) | std::max(a, b); }
+
+// Reused working memory (one per thread).
+struct Scratch {
+  GridWelder welder;
+  KeyMap map, map2;
+  std::vector<uint32_t> u32, u32b;
+};
+Scratch& scratch() {
+  static thread_local Scratch s;
+  return s;
+}
+
+struct ObjectRange {
+  uint32_t first_batch, batch_count, transform;
+};
+
+// Builds the object-space mesh of batches [first, first + count).
+FrameCache::Mesh buildMesh(const Stream& s, const ObjectRange& o, const BuildOptions& opt, bool edges) {
+  FrameCache::Mesh m;
+  Scratch& sc = scratch();
+  // Positions: x/w, y/w, z/w; not finite (or w = 0) drops the vertex.
+  size_t nverts = 0;
+  for (uint32_t b = 0; b < o.batch_count; ++b) nverts += s.batches[o.first_batch + b].vertex_count;
+  std::vector<D3> pos(nverts);
+  std::vector<uint8_t> valid(nverts);
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  uint64_t h = 0x5265737479ull;
+  {
+    size_t at = 0;
+    for (uint32_t b = 0; b < o.batch_count; ++b) {
+      const Batch& bt = s.batches[o.first_batch + b];
+      const uint32_t stride = layoutOf(bt.attribs).stride;
+      const float* d = s.vertices(bt);
+      h = hashBytes(d, size_t(bt.vertex_count) * stride * sizeof(float), h);
+      h = hashBytes(s.batchIndices(bt), size_t(bt.index_count) * 4, h ^ (uint64_t(bt.primitive) << 40 | bt.attribs));
+      for (uint32_t v = 0; v < bt.vertex_count; ++v, ++at) {
+        const float* p = d + size_t(v) * stride;
+        const double w = p[3];
+        D3 q = {p[0] / w, p[1] / w, p[2] / w};
+        const bool ok = w != 0 && std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]);
+        valid[at] = ok;
+        if (!ok) continue;
+        pos[at] = q;
+        for (int k = 0; k < 3; ++k) { lo[k] = std::min(lo[k], q[k]); hi[k] = std::max(hi[k], q[k]); }
+      }
+    }
+  }
+  m.fingerprint = h;
+
+  // Weld locations, then vertices (location + the attribute values' bits).
+  sc.welder.reset(nverts, weldTolerance(opt.weld_tolerance, lo, hi));
+  std::vector<uint32_t> rep_location(nverts, kNone);  // stream vertex -> local location (via its representative)
+  sc.map.reset(nverts);
+  m.stream_vertex.assign(nverts, kNone);
+  {
+    size_t at = 0;
+    for (uint32_t b = 0; b < o.batch_count; ++b) {
+      const Batch& bt = s.batches[o.first_batch + b];
+      const uint32_t stride = layoutOf(bt.attribs).stride;
+      const float* d = s.vertices(bt);
+      for (uint32_t v = 0; v < bt.vertex_count; ++v, ++at) {
+        if (!valid[at]) continue;
+        const uint32_t rep = sc.welder.weld(pos[at], uint32_t(at));
+        uint32_t loc;
+        if (rep == at) {
+          loc = uint32_t(m.positions.size());
+          m.positions.push_back(pos[at]);
+        } else {
+          loc = rep_location[rep];
+        }
+        rep_location[at] = loc;
+        // A vertex is its location and its attributes (everything after the
+        // position in the interleaved record) and the batch's attribute set.
+        const uint64_t attributes = hashBytes(d + size_t(v) * stride + 4, (stride - 4) * sizeof(float), bt.attribs);
+        bool inserted;
+        const uint32_t lv =
+            sc.map.findOrInsert(mix64(attributes ^ (uint64_t(loc) * 0x9e3779b97f4a7c15ull)), uint32_t(m.vertex_location.size()), inserted);
+        if (inserted) {
+          m.vertex_location.push_back(loc);
+          m.vertex_source.push_back({b, v});
+          m.vertex_attributes.push_back(attributes);
+        }
+        m.stream_vertex[at] = lv;
+      }
+    }
+  }
+
+  // Primitives, in local vertices.
+  {
+    size_t base = 0;
+    for (uint32_t b = 0; b < o.batch_count; ++b) {
+      const Batch& bt = s.batches[o.first_batch + b];
+      const uint32_t* idx = s.batchIndices(bt);
+      auto lv = [&](uint32_t i) { return m.stream_vertex[base + idx[i]]; };
+      if (bt.primitive == Primitive::Triangles) {
+        for (uint32_t i = 0; i + 2 < bt.index_count; i += 3) {
+          const std::array<uint32_t, 3> t = {lv(i), lv(i + 1), lv(i + 2)};
+          if (t[0] == kNone || t[1] == kNone || t[2] == kNone) { m.dropped++; continue; }
+          const uint32_t a = m.vertex_location[t[0]], bb = m.vertex_location[t[1]], c = m.vertex_location[t[2]];
+          uint8_t flags = 0;
+          std::array<float, 3> n{0, 0, 0};
+          if (a == bb || bb == c || a == c) {
+            flags = kTriangleDegenerate;
+          } else {
+            const D3 nn = normalized(cross(sub(m.positions[bb], m.positions[a]), sub(m.positions[c], m.positions[a])));
+            if (nn[0] == 0 && nn[1] == 0 && nn[2] == 0) flags = kTriangleZeroArea;
+            n = toFloat(nn);
+          }
+          m.triangles.push_back(t);
+          m.triangle_flags.push_back(flags);
+          m.face_normals.push_back(n);
+        }
+      } else if (bt.primitive == Primitive::Lines) {
+        for (uint32_t i = 0; i + 1 < bt.index_count; i += 2) {
+          const uint32_t a = lv(i), c = lv(i + 1);
+          if (a == kNone || c == kNone) { m.dropped++; continue; }
+          m.segments.push_back({a, c});
+        }
+      } else {
+        for (uint32_t i = 0; i < bt.index_count; ++i) {
+          if (lv(i) == kNone) { m.dropped++; continue; }
+          m.points.push_back(lv(i));
+        }
+      }
+      base += bt.vertex_count;
+    }
+  }
+
+  // Open locations: used by a point, a segment, a boundary edge, or nothing.
+  m.open.assign(m.positions.size(), 1);
+  if (!edges) return m;
+  m.has_edges = true;
+  const size_t nt = m.triangles.size();
+  sc.map2.reset(nt * 3 / 2 + m.segments.size());
+  m.triangle_edges.assign(nt, {kNone, kNone, kNone});
+  std::vector<uint32_t>& count = sc.u32;
+  count.clear();
+  auto edgeOf = [&](uint32_t a, uint32_t b) {
+    bool inserted;
+    const uint32_t e = sc.map2.findOrInsert(pairKey(a, b), uint32_t(m.edges.size()), inserted);
+    if (inserted) {
+      m.edges.push_back({std::min(a, b), std::max(a, b)});
+      count.push_back(0);
+    }
+    return e;
+  };
+  for (size_t t = 0; t < nt; ++t) {
+    if (m.triangle_flags[t] & kTriangleDegenerate) continue;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t e = edgeOf(m.vertex_location[m.triangles[t][k]], m.vertex_location[m.triangles[t][(k + 1) % 3]]);
+      m.triangle_edges[t][k] = e;
+      count[e]++;
+    }
+  }
+  m.segment_edges.resize(m.segments.size());
+  for (size_t i = 0; i < m.segments.size(); ++i) {
+    const uint32_t a = m.vertex_location[m.segments[i][0]], b = m.vertex_location[m.segments[i][1]];
+    m.segment_edges[i] = a == b ? kNone : edgeOf(a, b);
+  }
+  const size_t ne = m.edges.size();
+  m.edge_first.resize(ne);
+  m.edge_count.assign(ne, 0);
+  uint32_t total = 0;
+  for (size_t e = 0; e < ne; ++e) { m.edge_first[e] = total; total += count[e]; }
+  m.edge_faces.resize(total);
+  for (size_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k)
+      if (const uint32_t e = m.triangle_edges[t][k]; e != kNone) m.edge_faces[m.edge_first[e] + m.edge_count[e]++] = uint32_t(t);
+  // Closed where every edge has two faces and no line or point touches it.
+  std::fill(m.open.begin(), m.open.end(), 0);
+  std::vector<uint8_t> used(m.positions.size(), 0);
+  for (size_t e = 0; e < ne; ++e) {
+    used[m.edges[e][0]] = used[m.edges[e][1]] = 1;
+    if (m.edge_count[e] != 2) m.open[m.edges[e][0]] = m.open[m.edges[e][1]] = 1;
+  }
+  for (const auto& sg : m.segments) m.open[m.vertex_location[sg[0]]] = m.open[m.vertex_location[sg[1]]] = 1;
+  for (uint32_t p : m.points) m.open[m.vertex_location[p]] = 1;
+  for (size_t l = 0; l < used.size(); ++l)
+    if (!used[l]) m.open[l] = 1;
+  return m;
+}
+
+// The cache key of an object: its batches' sources when all of them carry
+// an id and version (display lists, buffer objects), else its content.
+uint64_t objectKey(const Stream& s, const ObjectRange& o, bool edges, const BuildOptions& opt) {
+  uint64_t h = mix64(o.batch_count ^ (edges ? 0x100000000ull : 0));
+  double params[2] = {opt.weld_tolerance, 0};
+  h = hashBytes(params, sizeof params, h);
+  bool by_source = true;
+  for (uint32_t b = 0; b < o.batch_count; ++b) {
+    const Batch& bt = s.batches[o.first_batch + b];
+    if (bt.source.kind != SourceKind::DisplayList && bt.source.kind != SourceKind::BufferObject) by_source = false;
+    const uint64_t words[4] = {uint64_t(bt.source.kind) << 32 | bt.source.id, bt.source.version,
+                               uint64_t(bt.vertex_count) << 32 | bt.index_count,
+                               uint64_t(bt.attribs) << 8 | uint64_t(bt.primitive)};
+    h = hashBytes(words, sizeof words, h);
+  }
+  if (by_source) return h;
+  for (uint32_t b = 0; b < o.batch_count; ++b) {
+    const Batch& bt = s.batches[o.first_batch + b];
+    h = hashBytes(s.vertices(bt), size_t(bt.vertex_count) * layoutOf(bt.attribs).stride * sizeof(float), h);
+    h = hashBytes(s.batchIndices(bt), size_t(bt.index_count) * 4, h);
+  }
+  return h ^ 0x636f6e74656e74ull;
+}
+
+class StepTimer {
+ public:
+  explicit StepTimer(Frame& f) : f_(f), t_(Clock::now()) {}
+  void done(const char* step) {
+    const auto now = Clock::now();
+    f_.times.push_back({step, std::chrono::duration<double, std::milli>(now - t_).count()});
+    t_ = now;
+  }
+
+ private:
+  Frame& f_;
+  Clock::time_point t_;
+};
+
+}  // namespace
+
+void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCache* cache) {
+  f.clear();
+  const uint32_t needs = closeNeeds(options.needs);
+  const bool want_edges = needs & kNeedEdges;
+  StepTimer timer(f);
+  Scratch& sc = scratch();
+
+  // Objects: a new one where the modelview (or the projection) changes.
+  std::vector<ObjectRange> ranges;
+  for (uint32_t b = 0; b < s.batches.size(); ++b) {
+    const Transform& t = s.transforms[s.batches[b].transform];
+    if (!ranges.empty()) {
+      const Transform& prev = s.transforms[s.batches[ranges.back().first_batch].transform];
+      if (prev.modelview == t.modelview && prev.projection == t.projection && prev.viewport == t.viewport) {
+        ranges.back().batch_count++;
+        continue;
+      }
+    }
+    ranges.push_back({b, 1, s.batches[b].transform});
+  }
+
+  // Object-space meshes, from the cache or built.
+  std::vector<std::shared_ptr<const FrameCache::Mesh>> meshes(ranges.size());
+  std::vector<uint8_t> hit(ranges.size(), 0);
+  for (size_t i = 0; i < ranges.size(); ++i) {
+    if (cache) {
+      const uint64_t key = objectKey(s, ranges[i], want_edges, options);
+      if (auto m = cache->find(key)) {
+        meshes[i] = m;
+        hit[i] = 1;
+        f.cache_hits++;
+        continue;
+      }
+      meshes[i] = cache->insert(key, buildMesh(s, ranges[i], options, want_edges));
+    } else {
+      meshes[i] = std::make_shared<const FrameCache::Mesh>(buildMesh(s, ranges[i], options, want_edges));
+    }
+  }
+  timer.done("object_meshes");
+
+  // Per-object matrices.
+  struct ObjectMath {
+    M3 normal;  // sign(det) * cofactor: the program's normals
+    M3 face;    // cofactor: face normals (cross products)
+  };
+  std::vector<ObjectMath> math(ranges.size());
+  for (size_t i = 0; i < ranges.size(); ++i) {
+    const M3 mv = upper(s.transforms[ranges[i].transform].modelview);
+    math[i].face = cofactor(mv);
+    math[i].normal = math[i].face;
+    if (determinant(mv) < 0)
+      for (auto& row : math[i].normal.m)
+        for (double& x : row) x = -x;
+  }
+
+  // Locations in eye space: closed ones directly, open ones welded across
+  // objects that share a projection and viewport.
+  std::vector<uint32_t> loc_base(ranges.size());
+  size_t nloc = 0, nopen = 0;
+  for (size_t i = 0; i < ranges.size(); ++i) {
+    loc_base[i] = uint32_t(nloc);
+    nloc += meshes[i]->positions.size();
+    for (uint8_t o : meshes[i]->open) nopen += o;
+  }
+  std::vector<uint32_t>& global_loc = sc.u32b;  // per (object, local location), concatenated
+  global_loc.assign(nloc, kNone);
+  std::vector<D3> eye(nloc);
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t i = 0; i < ranges.size(); ++i) {
+    const auto& mv = s.transforms[ranges[i].transform].modelview;
+    const FrameCache::Mesh& m = *meshes[i];
+    for (size_t l = 0; l < m.positions.size(); ++l) {
+      const auto e = mul4(mv, {m.positions[l][0], m.positions[l][1], m.positions[l][2], 1.0});
+      D3 p = {e[0], e[1], e[2]};
+      if (e[3] != 1.0 && e[3] != 0.0) p = {e[0] / e[3], e[1] / e[3], e[2] / e[3]};
+      eye[loc_base[i] + l] = p;
+      if (m.open[l])
+        for (int k = 0; k < 3; ++k) { lo[k] = std::min(lo[k], p[k]); hi[k] = std::max(hi[k], p[k]); }
+    }
+  }
+  {
+    // Groups: objects with the same projection and viewport.
+    std::vector<uint32_t> group(ranges.size());
+    for (size_t i = 0; i < ranges.size(); ++i) {
+      const Transform& t = s.transforms[ranges[i].transform];
+      group[i] = uint32_t(i);
+      for (size_t j = 0; j < i; ++j) {
+        const Transform& u = s.transforms[ranges[j].transform];
+        if (u.projection == t.projection && u.viewport == t.viewport) { group[i] = group[j]; break; }
+      }
+    }
+    sc.welder.reset(nopen, weldTolerance(options.weld_tolerance, lo, hi));
+    for (size_t i = 0; i < ranges.size(); ++i) {
+      const FrameCache::Mesh& m = *meshes[i];
+      for (size_t l = 0; l < m.positions.size(); ++l) {
+        const uint32_t at = loc_base[i] + uint32_t(l);
+        if (!m.open[l]) {
+          global_loc[at] = uint32_t(f.locations.size());
+          f.locations.push_back(toFloat(eye[at]));
+          continue;
+        }
+        const uint32_t rep = sc.welder.weld(eye[at], at, group[i]);
+        if (rep == at) {
+          global_loc[at] = uint32_t(f.locations.size());
+          f.locations.push_back(toFloat(eye[at]));
+        } else {
+          global_loc[at] = global_loc[rep];
+        }
+      }
+    }
+  }
+  timer.done("weld");
+
+  // Vertices and their attributes. Vertices of different objects at a shared
+  // location stay distinct only if their attributes differ.
+  std::vector<uint32_t> vert_base(ranges.size());
+  const bool want_normals = needs & kNeedVertexNormals;
+  {
+    sc.map.reset(nopen + 16);
+    KeyMap& normal_ids = sc.map2;
+    normal_ids.reset(want_normals ? 1024 : 16);
+    std::vector<uint32_t> vertex_of_local;
+    for (size_t i = 0; i < ranges.size(); ++i) {
+      const FrameCache::Mesh& m = *meshes[i];
+      vert_base[i] = uint32_t(f.vertices.size());
+      for (size_t v = 0; v < m.vertex_location.size(); ++v) {
+        const uint32_t bi = ranges[i].first_batch + m.vertex_source[v][0];
+        const Batch& bt = s.batches[bi];
+        const VertexLayout lay = layoutOf(bt.attribs);
+        const float* d = s.vertices(bt) + size_t(m.vertex_source[v][1]) * lay.stride;
+        Vertex out;
+        out.location = global_loc[loc_base[i] + m.vertex_location[v]];
+        out.batch = bi;
+        if (lay.color >= 0) {
+          out.color = uint32_t(f.colors.size());
+          f.colors.push_back({d[lay.color], d[lay.color + 1], d[lay.color + 2], d[lay.color + 3]});
+        }
+        if (lay.texcoord[0] >= 0) {
+          const float* t = d + lay.texcoord[0];
+          out.texcoord = uint32_t(f.texcoords.size());
+          f.texcoords.push_back({t[0], t[1], t[2], t[3]});
+        }
+        if (want_normals && lay.normal >= 0) {
+          const D3 n = normalized(math[i].normal.apply({d[lay.normal], d[lay.normal + 1], d[lay.normal + 2]}));
+          const std::array<float, 3> nf = toFloat(n);
+          bool inserted;
+          out.normal = normal_ids.findOrInsert(hashBytes(nf.data(), sizeof nf, 1), uint32_t(f.normals.size()), inserted);
+          if (inserted) f.normals.push_back(nf);
+        }
+        f.vertices.push_back(out);
+      }
+    }
+    // Colours and texcoords were appended per vertex: deduplicate them.
+    auto dedup = [&](std::vector<std::array<float, 4>>& values, uint32_t Vertex::*field) {
+      KeyMap& ids = sc.map;
+      ids.reset(values.size());
+      std::vector<std::array<float, 4>> unique;
+      std::vector<uint32_t> remap(values.size());
+      for (size_t k = 0; k < values.size(); ++k) {
+        bool inserted;
+        remap[k] = ids.findOrInsert(hashBytes(values[k].data(), 16, 2), uint32_t(unique.size()), inserted);
+        if (inserted) unique.push_back(values[k]);
+      }
+      for (Vertex& v : f.vertices)
+        if (v.*field != kNone) v.*field = remap[v.*field];
+      values.swap(unique);
+    };
+    dedup(f.colors, &Vertex::color);
+    dedup(f.texcoords, &Vertex::texcoord);
+    // Vertices of different objects at a shared (open) location with the
+    // same attribute values are one vertex.
+    KeyMap& ids = sc.map;
+    ids.reset(nopen + 16);
+    std::vector<uint32_t>& remap = sc.u32;
+    remap.resize(f.vertices.size());
+    size_t kept = 0;
+    for (size_t i = 0; i < ranges.size(); ++i) {
+      const FrameCache::Mesh& m = *meshes[i];
+      for (size_t lv = 0; lv < m.vertex_location.size(); ++lv) {
+        const size_t v = vert_base[i] + lv;
+        const Vertex& x = f.vertices[v];
+        if (m.open[m.vertex_location[lv]]) {
+          bool inserted;
+          const uint64_t key = mix64(m.vertex_attributes[lv] ^ (uint64_t(x.location) * 0x9e3779b97f4a7c15ull));
+          remap[v] = ids.findOrInsert(key, uint32_t(kept), inserted);
+          if (!inserted) continue;
+        } else {
+          remap[v] = uint32_t(kept);
+        }
+        f.vertices[kept++] = x;
+      }
+    }
+    f.vertices.resize(kept);
+    vertex_of_local.swap(remap);
+    // Primitives.
+    for (size_t i = 0; i < ranges.size(); ++i) {
+      const FrameCache::Mesh& m = *meshes[i];
+      auto gv = [&](uint32_t lv) { return vertex_of_local[vert_base[i] + lv]; };
+      for (size_t t = 0; t < m.triangles.size(); ++t) {
+        Triangle tri;
+        tri.v = {gv(m.triangles[t][0]), gv(m.triangles[t][1]), gv(m.triangles[t][2])};
+        tri.object = uint32_t(i);
+        tri.flags = m.triangle_flags[t];
+        if (tri.flags & kTriangleDegenerate) f.degenerate++;
+        f.triangles.push_back(tri);
+      }
+      for (const auto& sg : m.segments) f.segments.push_back({{gv(sg[0]), gv(sg[1])}, kNone});
+      for (uint32_t p : m.points) f.points.push_back(gv(p));
+      f.dropped += m.dropped;
+    }
+    sc.u32 = std::move(vertex_of_local);
+  }
+  f.computed |= kNeedLocations;
+  if (want_normals) f.computed |= kNeedVertexNormals;
+  timer.done("vertices");
+
+  // Objects.
+  {
+    std::vector<uint64_t> seen;
+    uint32_t first_tri = 0;
+    for (size_t i = 0; i < ranges.size(); ++i) {
+      Object o;
+      // Identical geometry drawn twice gets two ids, in drawing order.
+      const uint64_t fp = meshes[i]->fingerprint;
+      const uint64_t occurrence = uint64_t(std::count(seen.begin(), seen.end(), fp));
+      seen.push_back(fp);
+      o.id = mix64(fp + occurrence * 0x9e3779b97f4a7c15ull);
+      o.transform = ranges[i].transform;
+      o.first_batch = ranges[i].first_batch;
+      o.batch_count = ranges[i].batch_count;
+      o.first_triangle = first_tri;
+      o.triangle_count = uint32_t(meshes[i]->triangles.size());
+      o.cached = hit[i];
+      first_tri += o.triangle_count;
+      f.objects.push_back(o);
+    }
+    f.computed |= kNeedObjects;  // objects are a by-product of the split
+  }
+
+  // Edges: an object's edges, joined across objects where both ends are open.
+  if (want_edges) {
+    KeyMap& ids = sc.map;
+    ids.reset(nopen * 2 + 16);
+    std::vector<uint32_t> edge_counts;
+    std::vector<std::vector<uint32_t>> edge_of(ranges.size());
+    for (size_t i = 0; i < ranges.size(); ++i) {
+      const FrameCache::Mesh& m = *meshes[i];
+      edge_of[i].resize(m.edges.size());
+      for (size_t e = 0; e < m.edges.size(); ++e) {
+        const uint32_t la = m.edges[e][0], lb = m.edges[e][1];
+        const uint32_t a = global_loc[loc_base[i] + la], b = global_loc[loc_base[i] + lb];
+        uint32_t g;
+        if (m.open[la] && m.open[lb]) {
+          bool inserted;
+          g = ids.findOrInsert(pairKey(a, b), uint32_t(f.edges.size()), inserted);
+          if (!inserted) { edge_of[i][e] = g; edge_counts[g] += m.edge_count[e]; continue; }
+        } else {
+          g = uint32_t(f.edges.size());
+        }
+        Edge ed;
+        ed.location = {std::min(a, b), std::max(a, b)};
+        f.edges.push_back(ed);
+        edge_counts.push_back(m.edge_count[e]);
+        edge_of[i][e] = g;
+      }
+    }
+    uint32_t total = 0;
+    for (size_t e = 0; e < f.edges.size(); ++e) {
+      f.edges[e].first_face = total;
+      total += edge_counts[e];
+    }
+    f.edge_faces.resize(total);
+    uint32_t tri_base = 0;
+    for (size_t i = 0; i < ranges.size(); ++i) {
+      const FrameCache::Mesh& m = *meshes[i];
+      for (size_t t = 0; t < m.triangles.size(); ++t)
+        for (int k = 0; k < 3; ++k)
+          if (const uint32_t le = m.triangle_edges[t][k]; le != kNone) {
+            Edge& e = f.edges[edge_of[i][le]];
+            f.triangles[tri_base + t].edge[k] = edge_of[i][le];
+            f.edge_faces[e.first_face + e.face_count++] = tri_base + uint32_t(t);
+          }
+      tri_base += uint32_t(m.triangles.size());
+    }
+    // Segments: their edges are drawn by the program.
+    {
+      size_t sg = 0;
+      for (size_t i = 0; i < ranges.size(); ++i) {
+        const FrameCache::Mesh& m = *meshes[i];
+        for (size_t k = 0; k < m.segments.size(); ++k, ++sg)
+          if (const uint32_t le = m.segment_edges[k]; le != kNone) {
+            f.segments[sg].edge = edge_of[i][le];
+            f.edges[edge_of[i][le]].flags |= kEdgeDrawn;
+          }
+      }
+    }
+    for (Edge& e : f.edges) {
+      if (e.face_count == 1) { e.flags |= kEdgeBoundary; f.boundary++; }
+      if (e.face_count >= 3) { e.flags |= kEdgeNonManifold; f.nonmanifold++; }
+    }
+    f.computed |= kNeedEdges;
+    timer.done("edges");
+  }
+
+  // Face normals in eye space: the cofactor carries cross products exactly.
+  if (needs & kNeedFaceNormals) {
+    f.face_normals.resize(f.triangles.size());
+    size_t t = 0;
+    for (size_t i = 0; i < ranges.size(); ++i)
+      for (const auto& n : meshes[i]->face_normals) f.face_normals[t++] = toFloat(normalized(math[i].face.apply(toDouble(n))));
+    for (size_t k = 0; k < f.triangles.size(); ++k) {
+      Triangle& tr = f.triangles[k];
+      const auto& n = f.face_normals[k];
+      if (!(tr.flags & kTriangleDegenerate) && n[0] == 0 && n[1] == 0 && n[2] == 0) tr.flags |= kTriangleZeroArea;
+    }
+    f.computed |= kNeedFaceNormals;
+    timer.done("face_normals");
+  }
+
+  // Silhouettes and creases, per edge, with the faces' windings made
+  // consistent across the edge first.
+  const bool want_sil = needs & kNeedSilhouettes, want_crease = needs & kNeedCreases;
+  if (want_sil || want_crease) {
+    const double crease = options.crease_degrees * M_PI / 180.0;
+    // Facing: dot of the normal with the direction to the eye (perspective:
+    // the eye at the origin; orthographic: +z).
+    std::vector<int8_t> facing(f.triangles.size(), 0);
+    if (want_sil) {
+      for (size_t t = 0; t < f.triangles.size(); ++t) {
+        Triangle& tr = f.triangles[t];
+        if (tr.flags & (kTriangleDegenerate | kTriangleZeroArea)) continue;
+        const D3 n = toDouble(f.face_normals[t]);
+        const Transform& xf = s.transforms[f.objects[tr.object].transform];
+        const D3 p = toDouble(f.locations[f.vertices[tr.v[0]].location]);
+        const double d = isOrthographic(xf.projection) ? n[2] : -dot(n, p);
+        facing[t] = d > 0 ? 1 : (d < 0 ? -1 : 0);
+        if (facing[t] > 0) tr.flags |= kTriangleFront;
+      }
+    }
+    // +1 when triangle t runs a -> b, -1 when b -> a.
+    auto direction = [&](uint32_t t, uint32_t a, uint32_t b) {
+      const Triangle& tr = f.triangles[t];
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t p = f.vertices[tr.v[k]].location, q = f.vertices[tr.v[(k + 1) % 3]].location;
+        if (p == a && q == b) return 1;
+        if (p == b && q == a) return -1;
+      }
+      return 0;
+    };
+    for (Edge& e : f.edges) {
+      if (e.face_count < 2) continue;
+      const uint32_t f0 = f.edge_faces[e.first_face];
+      const int d0 = direction(f0, e.location[0], e.location[1]);
+      const D3 n0 = toDouble(f.face_normals[f0]);
+      for (uint32_t k = 1; k < e.face_count; ++k) {
+        const uint32_t fk = f.edge_faces[e.first_face + k];
+        // Consistent windings traverse a shared edge in opposite directions.
+        const double flip = direction(fk, e.location[0], e.location[1]) == d0 ? -1.0 : 1.0;
+        if (want_sil && facing[f0] != 0 && facing[fk] != 0 && facing[f0] != flip * facing[fk]) e.flags |= kEdgeSilhouette;
+        if (want_crease) {
+          const D3 nk = toDouble(f.face_normals[fk]);
+          if ((n0[0] || n0[1] || n0[2]) && (nk[0] || nk[1] || nk[2])) {
+            const D3 m = {flip * nk[0], flip * nk[1], flip * nk[2]};
+            if (std::atan2(length(cross(n0, m)), dot(n0, m)) > crease) e.flags |= kEdgeCrease;
+          }
+        }
+      }
+      if (e.flags & kEdgeSilhouette) f.silhouettes++;
+      if (e.flags & kEdgeCrease) f.creases++;
+    }
+    if (want_sil) f.computed |= kNeedSilhouettes;
+    if (want_crease) f.computed |= kNeedCreases;
+    timer.done("flags");
+  }
+
+  // Smooth normals per triangle corner: angle-weighted face normals of the
+  // triangles around the location, except across creases.
+  if (needs & kNeedSmoothNormals) {
+    const double cos_crease = std::cos(options.crease_degrees * M_PI / 180.0);
+    std::vector<uint32_t> first(f.locations.size() + 1, 0), around;
+    for (const Triangle& t : f.triangles)
+      if (!(t.flags & kTriangleDegenerate))
+        for (uint32_t v : t.v) first[f.vertices[v].location + 1]++;
+    for (size_t l = 0; l < f.locations.size(); ++l) first[l + 1] += first[l];
+    around.resize(first.back());
+    std::vector<uint32_t> fill(first.begin(), first.end() - 1);
+    for (uint32_t t = 0; t < f.triangles.size(); ++t)
+      if (!(f.triangles[t].flags & kTriangleDegenerate))
+        for (uint32_t v : f.triangles[t].v) around[fill[f.vertices[v].location]++] = t;
+    auto cornerAngle = [&](uint32_t t, uint32_t loc) {
+      const Triangle& tr = f.triangles[t];
+      int k = 0;
+      while (k < 3 && f.vertices[tr.v[k]].location != loc) ++k;
+      const D3 p = toDouble(f.locations[loc]);
+      const D3 a = sub(toDouble(f.locations[f.vertices[tr.v[(k + 1) % 3]].location]), p);
+      const D3 b = sub(toDouble(f.locations[f.vertices[tr.v[(k + 2) % 3]].location]), p);
+      return std::atan2(length(cross(a, b)), dot(a, b));
+    };
+    f.corner_normals.assign(f.triangles.size() * 3, {0, 0, 0});
+    for (uint32_t t = 0; t < f.triangles.size(); ++t) {
+      const Triangle& tr = f.triangles[t];
+      const D3 nt = toDouble(f.face_normals[t]);
+      for (int k = 0; k < 3; ++k) {
+        if (tr.flags & kTriangleDegenerate) { f.corner_normals[3 * t + k] = f.face_normals[t]; continue; }
+        const uint32_t loc = f.vertices[tr.v[k]].location;
+        D3 sum = {0, 0, 0};
+        for (uint32_t a = first[loc]; a < first[loc + 1]; ++a) {
+          const uint32_t u = around[a];
+          const D3 nu = toDouble(f.face_normals[u]);
+          if (u != t && dot(nu, nt) < cos_crease) continue;
+          const double w = cornerAngle(u, loc);
+          sum = {sum[0] + w * nu[0], sum[1] + w * nu[1], sum[2] + w * nu[2]};
+        }
+        const D3 n = normalized(sum);
+        f.corner_normals[3 * t + k] = (n[0] || n[1] || n[2]) ? toFloat(n) : f.face_normals[t];
+      }
+    }
+    f.computed |= kNeedSmoothNormals;
+    timer.done("smooth_normals");
+  }
+
+  // Window coordinates per vertex with its batch's projection and viewport.
+  if (needs & kNeedScreen) {
+    f.screen.resize(f.vertices.size());
+    for (size_t v = 0; v < f.vertices.size(); ++v) {
+      const Transform& xf = s.transforms[s.batches[f.vertices[v].batch].transform];
+      const auto& p = f.locations[f.vertices[v].location];
+      const auto c = mul4(xf.projection, {p[0], p[1], p[2], 1.0});
+      // Behind the eye, or not in front of the near plane: no division.
+      if (!(c[3] > 0) || c[2] < -c[3]) {
+        f.screen[v] = {0, 0, 0, float(std::min(c[3], 0.0))};
+        continue;
+      }
+      const double x = c[0] / c[3], y = c[1] / c[3], z = c[2] / c[3];
+      const auto& vp = xf.viewport;
+      const auto& dr = xf.depth_range;
+      auto finite = [](double d) { return float(std::clamp(d, -1e30, 1e30)); };
+      f.screen[v] = {finite(vp[0] + (x + 1) * 0.5 * vp[2]), finite(vp[1] + (y + 1) * 0.5 * vp[3]),
+                     finite(dr[0] + (z + 1) * 0.5 * (dr[1] - dr[0])), finite(c[3])};
+    }
+    f.computed |= kNeedScreen;
+    timer.done("screen");
+  }
+}
+
+bool clipScreenSegment(const Stream& s, const Frame& f, uint32_t v0, uint32_t v1, std::array<float, 3>& a,
+                       std::array<float, 3>& b) {
+  if (v0 >= f.vertices.size() || v1 >= f.vertices.size()) return false;
+  const Transform& xf = s.transforms[s.batches[f.vertices[v0].batch].transform];
+  auto clip = [&](uint32_t v) {
+    const auto& p = f.locations[f.vertices[v].location];
+    return mul4(xf.projection, {p[0], p[1], p[2], 1.0});
+  };
+  std::array<double, 4> c0 = clip(v0), c1 = clip(v1);
+  // Distance to the near plane (z = -w) in clip space: inside when >= 0.
+  const double d0 = c0[2] + c0[3], d1 = c1[2] + c1[3];
+  if (d0 < 0 && d1 < 0) return false;
+  auto lerp = [](const std::array<double, 4>& p, const std::array<double, 4>& q, double t) {
+    return std::array<double, 4>{p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1]), p[2] + t * (q[2] - p[2]),
+                                 p[3] + t * (q[3] - p[3])};
+  };
+  if (d0 < 0) c0 = lerp(c0, c1, d0 / (d0 - d1));
+  if (d1 < 0) c1 = lerp(c1, c0, d1 / (d1 - d0));
+  if (!(c0[3] > 0) || !(c1[3] > 0)) return false;  // the eye itself lies on the segment
+  auto window = [&](const std::array<double, 4>& c, std::array<float, 3>& out) {
+    const auto& vp = xf.viewport;
+    const auto& dr = xf.depth_range;
+    out = {float(vp[0] + (c[0] / c[3] + 1) * 0.5 * vp[2]), float(vp[1] + (c[1] / c[3] + 1) * 0.5 * vp[3]),
+           float(dr[0] + (c[2] / c[3] + 1) * 0.5 * (dr[1] - dr[0]))};
+  };
+  window(c0, a);
+  window(c1, b);
+  return true;
+}
+
+std::string checkFrame(const Frame& f) {
+  const size_t nl = f.locations.size(), nv = f.vertices.size();
+  for (size_t v = 0; v < nv; ++v) {
+    const Vertex& x = f.vertices[v];
+    if (x.location >= nl) return "vertex " + std::to_string(v) + ": location out of range";
+    if (x.normal != kNone && x.normal >= f.normals.size()) return "vertex " + std::to_string(v) + ": normal out of range";
+    if (x.color != kNone && x.color >= f.colors.size()) return "vertex " + std::to_string(v) + ": colour out of range";
+    if (x.texcoord != kNone && x.texcoord >= f.texcoords.size())
+      return "vertex " + std::to_string(v) + ": texcoord out of range";
+  }
+  const bool edges = f.computed & kNeedEdges;
+  uint64_t degenerate = 0;
+  for (size_t t = 0; t < f.triangles.size(); ++t) {
+    const Triangle& tr = f.triangles[t];
+    const std::string at = "triangle " + std::to_string(t) + ": ";
+    for (uint32_t v : tr.v)
+      if (v >= nv) return at + "vertex out of range";
+    if (tr.object >= f.objects.size()) return at + "object out of range";
+    const uint32_t l[3] = {f.vertices[tr.v[0]].location, f.vertices[tr.v[1]].location, f.vertices[tr.v[2]].location};
+    const bool distinct = l[0] != l[1] && l[1] != l[2] && l[0] != l[2];
+    if (distinct == bool(tr.flags & kTriangleDegenerate)) return at + "degenerate flag wrong";
+    if (!distinct) {
+      degenerate++;
+      for (uint32_t e : tr.edge)
+        if (e != kNone) return at + "degenerate but in adjacency";
+      continue;
+    }
+    if (!edges) continue;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t e = tr.edge[k];
+      if (e >= f.edges.size()) return at + "edge out of range";
+      const Edge& ed = f.edges[e];
+      const uint32_t a = std::min(l[k], l[(k + 1) % 3]), b = std::max(l[k], l[(k + 1) % 3]);
+      if (ed.location[0] != a || ed.location[1] != b) return at + "edge does not join its corners";
+      bool listed = false;
+      for (uint32_t i = 0; i < ed.face_count; ++i) listed |= f.edge_faces[ed.first_face + i] == t;
+      if (!listed) return at + "not among its edge's faces";
+    }
+  }
+  if (degenerate != f.degenerate) return "degenerate count wrong";
+  if (edges) {
+    uint64_t boundary = 0, nonmanifold = 0;
+    for (size_t e = 0; e < f.edges.size(); ++e) {
+      const Edge& ed = f.edges[e];
+      const std::string at = "edge " + std::to_string(e) + ": ";
+      if (ed.location[0] >= ed.location[1] || ed.location[1] >= nl) return at + "bad locations";
+      if (uint64_t(ed.first_face) + ed.face_count > f.edge_faces.size()) return at + "faces out of range";
+      for (uint32_t i = 0; i < ed.face_count; ++i)
+        if (f.edge_faces[ed.first_face + i] >= f.triangles.size()) return at + "face out of range";
+      if ((ed.face_count == 1) != bool(ed.flags & kEdgeBoundary)) return at + "boundary flag wrong";
+      if ((ed.face_count >= 3) != bool(ed.flags & kEdgeNonManifold)) return at + "non-manifold flag wrong";
+      if (ed.face_count == 0 && !(ed.flags & kEdgeDrawn)) return at + "no faces and not drawn";
+      boundary += ed.face_count == 1;
+      nonmanifold += ed.face_count >= 3;
+    }
+    if (boundary != f.boundary || nonmanifold != f.nonmanifold) return "edge counts wrong";
+  }
+  if ((f.computed & kNeedFaceNormals) && f.face_normals.size() != f.triangles.size()) return "face normals missing";
+  if ((f.computed & kNeedScreen) && f.screen.size() != nv) return "screen positions missing";
+  for (const auto& p : f.screen)
+    for (float c : p)
+      if (!std::isfinite(c)) return "screen position not finite";
+  return {};
+}
+
+}  // namespace restyle::scene
