@@ -14,3 +14,9 @@ add_subdirectory(fakegl)
 
 add_test(NAME layer_exports COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.sh
          ${CMAKE_BINARY_DIR}/lib/librestyle.so ${CMAKE_BINARY_DIR}/intercept/entrypoints.inc)
+
+# The GPU layout header shared with GLSL compiles as GLSL.
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+add_test(NAME glsl_frame_layout
+         COMMAND ${GLSLANG_VALIDATOR} -V -I${CMAKE_SOURCE_DIR}/shaders -o ${CMAKE_BINARY_DIR}/frame_layout.spv
+                 ${CMAKE_CURRENT_SOURCE_DIR}/glsl/frame_layout.comp)

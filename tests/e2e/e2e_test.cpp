@@ -919,6 +919,33 @@ TEST_F(GlxE2E, GlxgearsCapture) {
     }
   }
   checkInfoJson(frames);
+
+  // The reconstructed scene: three closed gears, each a torus-like solid
+  // (V - E + F = 0), whose ids stay the same while they turn, rebuilt from
+  // the cache after the first frame.
+  const ProcResult info = run({cliPath(), "info", rsf, "--json"}, env(), kTimeout);
+  ASSERT_TRUE(info.ok()) << info.describe() << "\n" << info.err;
+  const nlohmann::json j = nlohmann::json::parse(info.out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded());
+  for (size_t i = 0; i < 3; ++i) {
+    SCOPED_TRACE("scene of frame " + std::to_string(i));
+    const nlohmann::json& f = j["frames"][i];
+    EXPECT_EQ(f["objects"], 3);
+    EXPECT_EQ(f["boundary"], 0) << "the gears are closed";
+    EXPECT_EQ(f["nonmanifold"], 0);
+    const int64_t faces = f["triangles"].get<int64_t>() - f["degenerate"].get<int64_t>();
+    EXPECT_EQ(f["locations"].get<int64_t>() - f["edges"].get<int64_t>() + faces, 0) << "three genus-1 solids";
+    EXPECT_GT(f["silhouettes"].get<int64_t>(), 0);
+    EXPECT_GT(f["creases"].get<int64_t>(), 0);
+    EXPECT_EQ(f["object_ids"], j["frames"][0]["object_ids"]) << "ids are stable while the gears turn";
+    EXPECT_EQ(f["cache_hits"], i == 0 ? 0 : 3);
+  }
+  const ProcResult some = run({cliPath(), "info", rsf, "--json", "--needs", "locations"}, env(), kTimeout);
+  ASSERT_TRUE(some.ok()) << some.err;
+  const nlohmann::json k = nlohmann::json::parse(some.out, nullptr, false);
+  EXPECT_TRUE(k["frames"][0]["edges"].is_null()) << "not computed: null";
+  EXPECT_TRUE(k["frames"][0]["silhouettes"].is_null());
+  EXPECT_EQ(k["frames"][0]["locations"], j["frames"][0]["locations"]);
 }
 
 // A wrapper between restyle and the program (a shell, timeout) stays inert

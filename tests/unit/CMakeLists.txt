@@ -1,6 +1,7 @@
 add_executable(restyle_unit_tests
   rsf_test.cpp
   stream_test.cpp
+  gpu_test.cpp
 )
 target_link_libraries(restyle_unit_tests PRIVATE restyle_scene restyle_warnings GTest::gtest_main)
 gtest_discover_tests(restyle_unit_tests PROPERTIES ENVIRONMENT "${RESTYLE_TEST_ENV}")

@@ -1,0 +1,25 @@
+// GPU-ready buffers from a Frame (layout: shaders/frame_layout.h, shared with
+// the GLSL side). Plain arrays to upload as they are.
+#pragma once
+
+#include <vector>
+
+#include "scene/frame.h"
+#include "shaders/frame_layout.h"
+
+namespace restyle::scene {
+
+struct GpuBuffers {
+  std::vector<gpu::RsVertex> vertices;
+  std::vector<uint32_t> triangles;  // 3 per non-degenerate triangle
+  std::vector<gpu::RsEdge> edges;
+  std::vector<uint32_t> lines, points;
+  std::vector<gpu::RsBatch> batches;
+};
+
+// Fills out from a Frame built from stream. Uses what the Frame computed:
+// edges only when it has them, normals in the order program's > smooth >
+// face. Reuses out's memory.
+void buildGpuBuffers(const Stream& stream, const Frame& frame, GpuBuffers& out);
+
+}  // namespace restyle::scene
