@@ -8,6 +8,17 @@ tmp=$(mktemp)
 cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //')
 echo "==> glxgears passthrough overhead (about 4 minutes)" >&2
 gears=$(python3 bench/glxgears_overhead.py build)
+echo "==> reconstruction against meshoptimizer (a few minutes)" >&2
+recon_cmd="build/bin/restyle_bench_reconstruct --sizes 10000,100000,1000000 --reps 7"
+if [[ -x build/bin/restyle_bench_reconstruct ]]; then
+  # A failed output check makes it exit 1; its tables and the failures are
+  # still printed and go into the document.
+  recon=$($recon_cmd) || recon="${recon}
+
+**The benchmark exited with status $?: some output check failed (see above).**"
+else
+  recon="Not run: build/bin/restyle_bench_reconstruct was not built (libmeshoptimizer-dev missing?)."
+fi
 cat > "$tmp" <<DOC
 # Performance
 
@@ -34,6 +45,29 @@ report of each run; the median of the rounds).
   swap. This is the cost a capture or a style adds before any rendering.
 
 ${gears}
+
+## Reconstruction against meshoptimizer
+
+Command: \`${recon_cmd}\` (bench/reconstruct.cpp).
+
+Unindexed triangle soups of a closed torus (each triangle's three corners
+written out, so shared corners are exact duplicates; the *perturbed* soup
+moves every corner by up to 1e-7 of the extent, a tenth of the weld
+tolerance) in one display-list batch. Side by side in one run:
+meshoptimizer's \`meshopt_generateVertexRemap\` (weld alone) and the weld
+followed by \`meshopt_remapVertexBuffer\`, \`meshopt_remapIndexBuffer\` and
+\`meshopt_generateAdjacencyIndexBuffer\`; restyle's \`buildFrame\` with needs
+edges, silhouettes and creases, without a cache (b) and with a FrameCache
+that already holds the unchanged list (c); and, for context, needs locations
+only and all needs. The benchmark checks that the outputs agree before it
+reports (counts against meshoptimizer and a brute-force reference).
+
+The goals of issue 3: restyle's weld + edges + flags for all 1M triangles in
+less time than meshoptimizer's weld alone, and the cached path for unchanged
+geometry at least 20× faster than a rebuild. Whether this run met them is
+computed from its own numbers, at the end of its output below.
+
+${recon}
 DOC
 mv "$tmp" "$out"
 echo "==> wrote $out" >&2
