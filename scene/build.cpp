@@ -223,9 +223,11 @@ bool isOrthographic(const std::array<float, 16>& p) { return p[3] == 0 && p[7] =
 // Open-addressing map from a 64-bit key to a 32-bit value, reused across calls.
 class KeyMap {
  public:
+  // Starts at a fraction of `expected` and grows: tables far larger than the
+  // caches cost a miss per probe.
   void reset(size_t expected) {
-    size_t cap = 64;
-    while (cap < expected * 2) cap <<= 1;
+    size_t cap = 1024;
+    while (cap < expected / 2) cap <<= 1;
     keys_.assign(cap, kEmptyKey);
     values_.resize(cap);
     used_ = 0;
@@ -266,11 +268,79 @@ class KeyMap {
   size_t used_ = 0;
 };
 
+// Exact duplicates of a point (same bits of x, y, z, w) found by hashing,
+// before the tolerance weld sees only the distinct points.
+class ExactPoints {
+ public:
+  void reset() {
+    slots_.assign(4096, kNone);
+    points_.clear();
+    recent_.assign(kRecent, Recent{{}, kNone});
+  }
+  // The index of p among the distinct points so far (added when new).
+  uint32_t find(const float* p, bool& inserted) {
+    std::array<uint32_t, 4> bits;
+    std::memcpy(bits.data(), p, 16);
+    const uint64_t h = hash(bits);
+    // Consecutive primitives share corners: a small direct-mapped table of
+    // recent points answers most lookups without touching the big one.
+    Recent& r = recent_[h & (kRecent - 1)];
+    if (r.id != kNone && same(r.bits, bits)) { inserted = false; return r.id; }
+    if ((points_.size() + 1) * 2 > slots_.size()) grow();
+    const size_t mask = slots_.size() - 1;
+    for (size_t at = h & mask;; at = (at + 1) & mask) {
+      const uint32_t i = slots_[at];
+      if (i == kNone) {
+        slots_[at] = uint32_t(points_.size());
+        points_.push_back(bits);
+        inserted = true;
+        r = {bits, slots_[at]};
+        return slots_[at];
+      }
+      if (same(points_[i], bits)) {
+        inserted = false;
+        r = {bits, i};
+        return i;
+      }
+    }
+  }
+  size_t size() const { return points_.size(); }
+  const std::array<uint32_t, 4>& bits(uint32_t i) const { return points_[i]; }
+
+ private:
+  static constexpr size_t kRecent = 16384;
+  struct Recent {
+    std::array<uint32_t, 4> bits;
+    uint32_t id;
+  };
+  static bool same(const std::array<uint32_t, 4>& a, const std::array<uint32_t, 4>& b) {
+    return a[0] == b[0] && a[1] == b[1] && a[2] == b[2] && a[3] == b[3];
+  }
+  static uint64_t hash(const std::array<uint32_t, 4>& b) {
+    return mix64((uint64_t(b[0]) << 32 | b[1]) * 0x9e3779b97f4a7c15ull ^ (uint64_t(b[2]) << 32 | b[3]));
+  }
+  void grow() {
+    slots_.assign(slots_.size() * 2, kNone);
+    const size_t mask = slots_.size() - 1;
+    for (uint32_t i = 0; i < points_.size(); ++i) {
+      size_t at = hash(points_[i]) & mask;
+      while (slots_[at] != kNone) at = (at + 1) & mask;
+      slots_[at] = i;
+    }
+  }
+  std::vector<uint32_t> slots_;
+  std::vector<std::array<uint32_t, 4>> points_;
+  std::vector<Recent> recent_;
+};
+
 uint64_t pairKey(uint32_t a, uint32_t b) { return (uint64_t(std::min(a, b)) << 32) | std::max(a, b); }
 
 // Reused working memory (one per thread).
 struct Scratch {
   GridWelder welder;
+  ExactPoints exact;
+  std::vector<uint32_t> exact_of, location_of, plain;
+  std::vector<D3> distinct;
   KeyMap map, map2;
   std::vector<uint32_t> u32, u32b;
 };
@@ -287,11 +357,16 @@ struct ObjectRange {
 FrameCache::Mesh buildMesh(const Stream& s, const ObjectRange& o, const BuildOptions& opt, bool edges) {
   FrameCache::Mesh m;
   Scratch& sc = scratch();
-  // Positions: x/w, y/w, z/w; not finite (or w = 0) drops the vertex.
+  // Exact duplicates first (the common case: programs send shared corners
+  // with identical bits), then the tolerance weld over the distinct points.
+  // Positions are x/w, y/w, z/w; not finite (or w = 0) drops the vertex.
   size_t nverts = 0;
   for (uint32_t b = 0; b < o.batch_count; ++b) nverts += s.batches[o.first_batch + b].vertex_count;
-  std::vector<D3> pos(nverts);
-  std::vector<uint8_t> valid(nverts);
+  std::vector<uint32_t>& exact_of = sc.exact_of;
+  exact_of.resize(nverts);
+  sc.exact.reset();
+  std::vector<D3>& distinct = sc.distinct;
+  distinct.clear();
   double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   uint64_t h = 0x5265737479ull;
   {
@@ -304,22 +379,46 @@ FrameCache::Mesh buildMesh(const Stream& s, const ObjectRange& o, const BuildOpt
       h = hashBytes(s.batchIndices(bt), size_t(bt.index_count) * 4, h ^ (uint64_t(bt.primitive) << 40 | bt.attribs));
       for (uint32_t v = 0; v < bt.vertex_count; ++v, ++at) {
         const float* p = d + size_t(v) * stride;
+        bool inserted;
+        const uint32_t e = sc.exact.find(p, inserted);
+        exact_of[at] = e;
+        if (!inserted) continue;
         const double w = p[3];
-        D3 q = {p[0] / w, p[1] / w, p[2] / w};
-        const bool ok = w != 0 && std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]);
-        valid[at] = ok;
+        D3 q = {p[0], p[1], p[2]};
+        if (w != 1.0) q = {p[0] / w, p[1] / w, p[2] / w};
+        const bool ok = w != 0 && std::isfinite(w) && std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]);
+        if (!ok) q = {NAN, NAN, NAN};
+        distinct.push_back(q);
         if (!ok) continue;
-        pos[at] = q;
         for (int k = 0; k < 3; ++k) { lo[k] = std::min(lo[k], q[k]); hi[k] = std::max(hi[k], q[k]); }
       }
     }
   }
   m.fingerprint = h;
+  std::vector<uint32_t>& location_of = sc.location_of;
+  location_of.assign(distinct.size(), kNone);
+  m.positions.reserve(distinct.size());
+  sc.welder.reset(distinct.size(), weldTolerance(opt.weld_tolerance, lo, hi));
+  for (uint32_t e = 0; e < distinct.size(); ++e) {
+    const D3& q = distinct[e];
+    if (std::isnan(q[0])) continue;
+    const uint32_t rep = sc.welder.weld(q, e);
+    if (rep == e) {
+      location_of[e] = uint32_t(m.positions.size());
+      m.positions.push_back(q);
+    } else {
+      location_of[e] = location_of[rep];
+    }
+  }
 
-  // Weld locations, then vertices (location + the attribute values' bits).
-  sc.welder.reset(nverts, weldTolerance(opt.weld_tolerance, lo, hi));
-  std::vector<uint32_t> rep_location(nverts, kNone);  // stream vertex -> local location (via its representative)
+  // Vertices: a location and the attribute values (everything after the
+  // position in the interleaved record) under the batch's attribute set.
   sc.map.reset(nverts);
+  std::vector<uint32_t>& plain = sc.plain;  // vertices of attribute-less batches, by location
+  plain.assign(m.positions.size(), kNone);
+  m.vertex_location.reserve(m.positions.size());
+  m.vertex_source.reserve(m.positions.size());
+  m.vertex_attributes.reserve(m.positions.size());
   m.stream_vertex.assign(nverts, kNone);
   {
     size_t at = 0;
@@ -328,22 +427,20 @@ FrameCache::Mesh buildMesh(const Stream& s, const ObjectRange& o, const BuildOpt
       const uint32_t stride = layoutOf(bt.attribs).stride;
       const float* d = s.vertices(bt);
       for (uint32_t v = 0; v < bt.vertex_count; ++v, ++at) {
-        if (!valid[at]) continue;
-        const uint32_t rep = sc.welder.weld(pos[at], uint32_t(at));
-        uint32_t loc;
-        if (rep == at) {
-          loc = uint32_t(m.positions.size());
-          m.positions.push_back(pos[at]);
-        } else {
-          loc = rep_location[rep];
-        }
-        rep_location[at] = loc;
-        // A vertex is its location and its attributes (everything after the
-        // position in the interleaved record) and the batch's attribute set.
-        const uint64_t attributes = hashBytes(d + size_t(v) * stride + 4, (stride - 4) * sizeof(float), bt.attribs);
+        const uint32_t loc = location_of[exact_of[at]];
+        if (loc == kNone) continue;
+        const uint64_t attributes =
+            bt.attribs ? hashBytes(d + size_t(v) * stride + 4, (stride - 4) * sizeof(float), bt.attribs) : 0;
+        uint32_t lv;
         bool inserted;
-        const uint32_t lv =
-            sc.map.findOrInsert(mix64(attributes ^ (uint64_t(loc) * 0x9e3779b97f4a7c15ull)), uint32_t(m.vertex_location.size()), inserted);
+        if (!bt.attribs) {
+          inserted = plain[loc] == kNone;
+          if (inserted) plain[loc] = uint32_t(m.vertex_location.size());
+          lv = plain[loc];
+        } else {
+          lv = sc.map.findOrInsert(mix64(attributes ^ (uint64_t(loc) * 0x9e3779b97f4a7c15ull)),
+                                   uint32_t(m.vertex_location.size()), inserted);
+        }
         if (inserted) {
           m.vertex_location.push_back(loc);
           m.vertex_source.push_back({b, v});
@@ -399,32 +496,75 @@ FrameCache::Mesh buildMesh(const Stream& s, const ObjectRange& o, const BuildOpt
   m.open.assign(m.positions.size(), 1);
   if (!edges) return m;
   m.has_edges = true;
-  const size_t nt = m.triangles.size();
-  sc.map2.reset(nt * 3 / 2 + m.segments.size());
+  // Edges by bucketing each half-edge (and segment) under its smaller
+  // location: no hash table, and buckets are as small as vertex degrees.
+  const size_t nt = m.triangles.size(), ns = m.segments.size(), nl = m.positions.size();
   m.triangle_edges.assign(nt, {kNone, kNone, kNone});
+  m.segment_edges.assign(ns, kNone);
+  std::vector<uint32_t> bucket(nl + 1, 0);
+  struct HalfEdge { uint32_t hi, ref; };  // ref: 3 * triangle + corner, or kSegment | segment
+  constexpr uint32_t kSegment = 0x80000000u;
+  auto ends = [&](uint32_t ref, uint32_t& a, uint32_t& b) {
+    if (ref & kSegment) {
+      const auto& sg = m.segments[ref & ~kSegment];
+      a = m.vertex_location[sg[0]], b = m.vertex_location[sg[1]];
+    } else {
+      const auto& t = m.triangles[ref / 3];
+      a = m.vertex_location[t[ref % 3]], b = m.vertex_location[t[(ref % 3 + 1) % 3]];
+    }
+  };
+  auto each = [&](auto&& fn) {
+    for (uint32_t t = 0; t < nt; ++t)
+      if (!(m.triangle_flags[t] & kTriangleDegenerate))
+        for (uint32_t k = 0; k < 3; ++k) fn(3 * t + k);
+    for (uint32_t i = 0; i < ns; ++i) fn(kSegment | i);
+  };
+  each([&](uint32_t ref) {
+    uint32_t a, b;
+    ends(ref, a, b);
+    if (a != b) bucket[std::min(a, b) + 1]++;
+  });
+  for (size_t l = 0; l < nl; ++l) bucket[l + 1] += bucket[l];
+  std::vector<HalfEdge> half(bucket[nl]);
+  {
+    std::vector<uint32_t> fill(bucket.begin(), bucket.end() - 1);
+    each([&](uint32_t ref) {
+      uint32_t a, b;
+      ends(ref, a, b);
+      if (a != b) half[fill[std::min(a, b)]++] = {std::max(a, b), ref};
+    });
+  }
   std::vector<uint32_t>& count = sc.u32;
   count.clear();
-  auto edgeOf = [&](uint32_t a, uint32_t b) {
-    bool inserted;
-    const uint32_t e = sc.map2.findOrInsert(pairKey(a, b), uint32_t(m.edges.size()), inserted);
-    if (inserted) {
-      m.edges.push_back({std::min(a, b), std::max(a, b)});
-      count.push_back(0);
+  std::vector<uint32_t> edge_of_half(half.size());
+  for (size_t l = 0; l < nl; ++l) {
+    const uint32_t first = bucket[l], last = bucket[l + 1];
+    // Large buckets (a fan's centre) are sorted; small ones scanned.
+    if (last - first > 32)
+      std::sort(half.begin() + first, half.begin() + last,
+                [](const HalfEdge& x, const HalfEdge& y) { return x.hi < y.hi || (x.hi == y.hi && x.ref < y.ref); });
+    for (uint32_t i = first; i < last; ++i) {
+      uint32_t e = kNone;
+      if (last - first > 32) {
+        if (i > first && half[i - 1].hi == half[i].hi) e = edge_of_half[i - 1];
+      } else {
+        for (uint32_t j = first; j < i && e == kNone; ++j)
+          if (half[j].hi == half[i].hi) e = edge_of_half[j];
+      }
+      if (e == kNone) {
+        e = uint32_t(m.edges.size());
+        m.edges.push_back({uint32_t(l), half[i].hi});
+        count.push_back(0);
+      }
+      edge_of_half[i] = e;
+      const uint32_t ref = half[i].ref;
+      if (ref & kSegment) {
+        m.segment_edges[ref & ~kSegment] = e;
+      } else {
+        m.triangle_edges[ref / 3][ref % 3] = e;
+        count[e]++;
+      }
     }
-    return e;
-  };
-  for (size_t t = 0; t < nt; ++t) {
-    if (m.triangle_flags[t] & kTriangleDegenerate) continue;
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t e = edgeOf(m.vertex_location[m.triangles[t][k]], m.vertex_location[m.triangles[t][(k + 1) % 3]]);
-      m.triangle_edges[t][k] = e;
-      count[e]++;
-    }
-  }
-  m.segment_edges.resize(m.segments.size());
-  for (size_t i = 0; i < m.segments.size(); ++i) {
-    const uint32_t a = m.vertex_location[m.segments[i][0]], b = m.vertex_location[m.segments[i][1]];
-    m.segment_edges[i] = a == b ? kNone : edgeOf(a, b);
   }
   const size_t ne = m.edges.size();
   m.edge_first.resize(ne);
@@ -725,7 +865,9 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
       first_tri += o.triangle_count;
       f.objects.push_back(o);
     }
-    f.computed |= kNeedObjects;  // objects are a by-product of the split
+    // The split is always made (triangles name their object); the objects
+    // count as computed when asked for.
+    if (needs & kNeedObjects) f.computed |= kNeedObjects;
   }
 
   // Edges: an object's edges, joined across objects where both ends are open.

@@ -52,16 +52,18 @@ class GridWelder {
   size_t representatives() const { return reps_.size(); }
 
  private:
+  // 16 bytes: cell coordinates fit in 32 bits (the tolerance is at least a
+  // few ulps of the coordinates; exact mode clamps, and a shared chain only
+  // costs a distance test). Groups share cells and are told apart per point.
   struct Cell {
-    int64_t x, y, z;
-    uint32_t group;
+    int32_t x, y, z;
     uint32_t head;  // first representative in the cell (kEmpty: unused slot)
   };
   struct Rep {
     std::array<double, 3> p;
-    uint32_t index, next;
+    uint32_t index, next, group;
   };
-  uint32_t* findCell(int64_t x, int64_t y, int64_t z, uint32_t group, bool insert);
+  uint32_t* findCell(int32_t x, int32_t y, int32_t z, bool insert);
   void grow();
 
   double tolerance_ = 0, cell_ = 1, inv_cell_ = 1;
