@@ -87,7 +87,6 @@ void Frame::clear() {
 
 struct FrameCache::Mesh {
   uint64_t fingerprint = 0;  // of the object-space data: the object's id
-  bool has_edges = false;
   // Per Stream vertex of the object's batches, in order: its local vertex
   // (kNone when its position is not finite).
   std::vector<uint32_t> stream_vertex;
@@ -95,27 +94,17 @@ struct FrameCache::Mesh {
   // attribute values (batch index relative to the object, vertex in batch).
   std::vector<uint32_t> vertex_location;
   std::vector<std::array<uint32_t, 2>> vertex_source;
-  std::vector<uint64_t> vertex_attributes;  // hash of the attribute values, for joining objects
-  // Local locations, object space (x/w, y/w, z/w), and which may weld with
-  // other objects.
+  std::vector<uint64_t> vertex_attributes;  // hash of the attribute values
+  // Local locations, object space (x/w, y/w, z/w), welded in object space.
   std::vector<std::array<double, 3>> positions;
-  std::vector<uint8_t> open;
   std::vector<std::array<uint32_t, 3>> triangles;  // local vertices
-  std::vector<uint8_t> triangle_flags;
-  std::vector<std::array<float, 3>> face_normals;  // object space, unit or zero
   std::vector<std::array<uint32_t, 2>> segments;
   std::vector<uint32_t> points;
   uint64_t dropped = 0;
-  // Local edges (ascending local locations) and their faces.
-  std::vector<std::array<uint32_t, 2>> edges;
-  std::vector<uint32_t> edge_first, edge_count, edge_faces;
-  std::vector<std::array<uint32_t, 3>> triangle_edges;
-  std::vector<uint32_t> segment_edges;
 
   size_t bytes() const {
-    return stream_vertex.size() * 4 + vertex_location.size() * 12 + positions.size() * 25 + triangles.size() * 41 +
-           segments.size() * 12 + points.size() * 4 + edges.size() * 16 + edge_faces.size() * 4 +
-           triangle_edges.size() * 12 + sizeof(Mesh);
+    return stream_vertex.size() * 4 + vertex_location.size() * 20 + positions.size() * 24 + triangles.size() * 12 +
+           segments.size() * 8 + points.size() * 4 + sizeof(Mesh);
   }
 };
 
@@ -333,8 +322,6 @@ class ExactPoints {
   std::vector<Recent> recent_;
 };
 
-uint64_t pairKey(uint32_t a, uint32_t b) { return (uint64_t(std::min(a, b)) << 32) | std::max(a, b); }
-
 // Reused working memory (one per thread).
 struct Scratch {
   GridWelder welder;
@@ -354,7 +341,7 @@ struct ObjectRange {
 };
 
 // Builds the object-space mesh of batches [first, first + count).
-FrameCache::Mesh buildMesh(const Stream& s, const ObjectRange& o, const BuildOptions& opt, bool edges) {
+FrameCache::Mesh buildMesh(const Stream& s, const ObjectRange& o, const BuildOptions& opt) {
   FrameCache::Mesh m;
   Scratch& sc = scratch();
   // Exact duplicates first (the common case: programs send shared corners
@@ -462,19 +449,7 @@ FrameCache::Mesh buildMesh(const Stream& s, const ObjectRange& o, const BuildOpt
         for (uint32_t i = 0; i + 2 < bt.index_count; i += 3) {
           const std::array<uint32_t, 3> t = {lv(i), lv(i + 1), lv(i + 2)};
           if (t[0] == kNone || t[1] == kNone || t[2] == kNone) { m.dropped++; continue; }
-          const uint32_t a = m.vertex_location[t[0]], bb = m.vertex_location[t[1]], c = m.vertex_location[t[2]];
-          uint8_t flags = 0;
-          std::array<float, 3> n{0, 0, 0};
-          if (a == bb || bb == c || a == c) {
-            flags = kTriangleDegenerate;
-          } else {
-            const D3 nn = normalized(cross(sub(m.positions[bb], m.positions[a]), sub(m.positions[c], m.positions[a])));
-            if (nn[0] == 0 && nn[1] == 0 && nn[2] == 0) flags = kTriangleZeroArea;
-            n = toFloat(nn);
-          }
           m.triangles.push_back(t);
-          m.triangle_flags.push_back(flags);
-          m.face_normals.push_back(n);
         }
       } else if (bt.primitive == Primitive::Lines) {
         for (uint32_t i = 0; i + 1 < bt.index_count; i += 2) {
@@ -492,125 +467,26 @@ FrameCache::Mesh buildMesh(const Stream& s, const ObjectRange& o, const BuildOpt
     }
   }
 
-  // Open locations: used by a point, a segment, a boundary edge, or nothing.
-  m.open.assign(m.positions.size(), 1);
-  if (!edges) return m;
-  m.has_edges = true;
-  // Edges by bucketing each half-edge (and segment) under its smaller
-  // location: no hash table, and buckets are as small as vertex degrees.
-  const size_t nt = m.triangles.size(), ns = m.segments.size(), nl = m.positions.size();
-  m.triangle_edges.assign(nt, {kNone, kNone, kNone});
-  m.segment_edges.assign(ns, kNone);
-  std::vector<uint32_t> bucket(nl + 1, 0);
-  struct HalfEdge { uint32_t hi, ref; };  // ref: 3 * triangle + corner, or kSegment | segment
-  constexpr uint32_t kSegment = 0x80000000u;
-  auto ends = [&](uint32_t ref, uint32_t& a, uint32_t& b) {
-    if (ref & kSegment) {
-      const auto& sg = m.segments[ref & ~kSegment];
-      a = m.vertex_location[sg[0]], b = m.vertex_location[sg[1]];
-    } else {
-      const auto& t = m.triangles[ref / 3];
-      a = m.vertex_location[t[ref % 3]], b = m.vertex_location[t[(ref % 3 + 1) % 3]];
-    }
-  };
-  auto each = [&](auto&& fn) {
-    for (uint32_t t = 0; t < nt; ++t)
-      if (!(m.triangle_flags[t] & kTriangleDegenerate))
-        for (uint32_t k = 0; k < 3; ++k) fn(3 * t + k);
-    for (uint32_t i = 0; i < ns; ++i) fn(kSegment | i);
-  };
-  each([&](uint32_t ref) {
-    uint32_t a, b;
-    ends(ref, a, b);
-    if (a != b) bucket[std::min(a, b) + 1]++;
-  });
-  for (size_t l = 0; l < nl; ++l) bucket[l + 1] += bucket[l];
-  std::vector<HalfEdge> half(bucket[nl]);
-  {
-    std::vector<uint32_t> fill(bucket.begin(), bucket.end() - 1);
-    each([&](uint32_t ref) {
-      uint32_t a, b;
-      ends(ref, a, b);
-      if (a != b) half[fill[std::min(a, b)]++] = {std::max(a, b), ref};
-    });
-  }
-  std::vector<uint32_t>& count = sc.u32;
-  count.clear();
-  std::vector<uint32_t> edge_of_half(half.size());
-  for (size_t l = 0; l < nl; ++l) {
-    const uint32_t first = bucket[l], last = bucket[l + 1];
-    // Large buckets (a fan's centre) are sorted; small ones scanned.
-    if (last - first > 32)
-      std::sort(half.begin() + first, half.begin() + last,
-                [](const HalfEdge& x, const HalfEdge& y) { return x.hi < y.hi || (x.hi == y.hi && x.ref < y.ref); });
-    for (uint32_t i = first; i < last; ++i) {
-      uint32_t e = kNone;
-      if (last - first > 32) {
-        if (i > first && half[i - 1].hi == half[i].hi) e = edge_of_half[i - 1];
-      } else {
-        for (uint32_t j = first; j < i && e == kNone; ++j)
-          if (half[j].hi == half[i].hi) e = edge_of_half[j];
-      }
-      if (e == kNone) {
-        e = uint32_t(m.edges.size());
-        m.edges.push_back({uint32_t(l), half[i].hi});
-        count.push_back(0);
-      }
-      edge_of_half[i] = e;
-      const uint32_t ref = half[i].ref;
-      if (ref & kSegment) {
-        m.segment_edges[ref & ~kSegment] = e;
-      } else {
-        m.triangle_edges[ref / 3][ref % 3] = e;
-        count[e]++;
-      }
-    }
-  }
-  const size_t ne = m.edges.size();
-  m.edge_first.resize(ne);
-  m.edge_count.assign(ne, 0);
-  uint32_t total = 0;
-  for (size_t e = 0; e < ne; ++e) { m.edge_first[e] = total; total += count[e]; }
-  m.edge_faces.resize(total);
-  for (size_t t = 0; t < nt; ++t)
-    for (int k = 0; k < 3; ++k)
-      if (const uint32_t e = m.triangle_edges[t][k]; e != kNone) m.edge_faces[m.edge_first[e] + m.edge_count[e]++] = uint32_t(t);
-  // Closed where every edge has two faces and no line or point touches it.
-  std::fill(m.open.begin(), m.open.end(), 0);
-  std::vector<uint8_t> used(m.positions.size(), 0);
-  for (size_t e = 0; e < ne; ++e) {
-    used[m.edges[e][0]] = used[m.edges[e][1]] = 1;
-    if (m.edge_count[e] != 2) m.open[m.edges[e][0]] = m.open[m.edges[e][1]] = 1;
-  }
-  for (const auto& sg : m.segments) m.open[m.vertex_location[sg[0]]] = m.open[m.vertex_location[sg[1]]] = 1;
-  for (uint32_t p : m.points) m.open[m.vertex_location[p]] = 1;
-  for (size_t l = 0; l < used.size(); ++l)
-    if (!used[l]) m.open[l] = 1;
   return m;
 }
 
-// The cache key of an object: its batches' sources when all of them carry
-// an id and version (display lists, buffer objects), else its content.
-uint64_t objectKey(const Stream& s, const ObjectRange& o, bool edges, const BuildOptions& opt) {
-  uint64_t h = mix64(o.batch_count ^ (edges ? 0x100000000ull : 0));
-  double params[2] = {opt.weld_tolerance, 0};
+// The cache key of an object: its content (vertex data and indices) and
+// the options that shape its mesh. A display list's or buffer's version is
+// not enough: a list's vertices take attributes current at the call, and one
+// buffer may be drawn in several parts.
+uint64_t objectKey(const Stream& s, const ObjectRange& o, const BuildOptions& opt) {
+  uint64_t h = mix64(o.batch_count);
+  const double params[1] = {opt.weld_tolerance};
   h = hashBytes(params, sizeof params, h);
-  bool by_source = true;
   for (uint32_t b = 0; b < o.batch_count; ++b) {
     const Batch& bt = s.batches[o.first_batch + b];
-    if (bt.source.kind != SourceKind::DisplayList && bt.source.kind != SourceKind::BufferObject) by_source = false;
-    const uint64_t words[4] = {uint64_t(bt.source.kind) << 32 | bt.source.id, bt.source.version,
-                               uint64_t(bt.vertex_count) << 32 | bt.index_count,
+    const uint64_t words[2] = {uint64_t(bt.vertex_count) << 32 | bt.index_count,
                                uint64_t(bt.attribs) << 8 | uint64_t(bt.primitive)};
     h = hashBytes(words, sizeof words, h);
-  }
-  if (by_source) return h;
-  for (uint32_t b = 0; b < o.batch_count; ++b) {
-    const Batch& bt = s.batches[o.first_batch + b];
     h = hashBytes(s.vertices(bt), size_t(bt.vertex_count) * layoutOf(bt.attribs).stride * sizeof(float), h);
     h = hashBytes(s.batchIndices(bt), size_t(bt.index_count) * 4, h);
   }
-  return h ^ 0x636f6e74656e74ull;
+  return h;
 }
 
 class StepTimer {
@@ -653,49 +529,47 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
   // Object-space meshes, from the cache or built.
   std::vector<std::shared_ptr<const FrameCache::Mesh>> meshes(ranges.size());
   std::vector<uint8_t> hit(ranges.size(), 0);
+  std::vector<uint32_t> range_of_triangle;
   for (size_t i = 0; i < ranges.size(); ++i) {
     if (cache) {
-      const uint64_t key = objectKey(s, ranges[i], want_edges, options);
+      const uint64_t key = objectKey(s, ranges[i], options);
       if (auto m = cache->find(key)) {
         meshes[i] = m;
         hit[i] = 1;
         f.cache_hits++;
         continue;
       }
-      meshes[i] = cache->insert(key, buildMesh(s, ranges[i], options, want_edges));
+      meshes[i] = cache->insert(key, buildMesh(s, ranges[i], options));
     } else {
-      meshes[i] = std::make_shared<const FrameCache::Mesh>(buildMesh(s, ranges[i], options, want_edges));
+      meshes[i] = std::make_shared<const FrameCache::Mesh>(buildMesh(s, ranges[i], options));
     }
   }
   timer.done("object_meshes");
 
-  // Per-object matrices.
-  struct ObjectMath {
-    M3 normal;  // sign(det) * cofactor: the program's normals
-    M3 face;    // cofactor: face normals (cross products)
-  };
-  std::vector<ObjectMath> math(ranges.size());
+  // The program's normals go to eye space with sign(det) * cofactor: the
+  // inverse transpose up to scale, defined for singular matrices too.
+  std::vector<M3> normal_matrix(ranges.size());
   for (size_t i = 0; i < ranges.size(); ++i) {
     const M3 mv = upper(s.transforms[ranges[i].transform].modelview);
-    math[i].face = cofactor(mv);
-    math[i].normal = math[i].face;
+    normal_matrix[i] = cofactor(mv);
     if (determinant(mv) < 0)
-      for (auto& row : math[i].normal.m)
+      for (auto& row : normal_matrix[i].m)
         for (double& x : row) x = -x;
   }
 
-  // Locations in eye space: closed ones directly, open ones welded across
-  // objects that share a projection and viewport.
+  // Locations in eye space, welded across all objects that share a
+  // projection and viewport (object-space welding has already merged each
+  // object's own duplicates). Positions that overflow are dropped.
   std::vector<uint32_t> loc_base(ranges.size());
-  size_t nloc = 0, nopen = 0;
+  size_t nloc = 0;
   for (size_t i = 0; i < ranges.size(); ++i) {
     loc_base[i] = uint32_t(nloc);
     nloc += meshes[i]->positions.size();
-    for (uint8_t o : meshes[i]->open) nopen += o;
   }
   std::vector<uint32_t>& global_loc = sc.u32b;  // per (object, local location), concatenated
   global_loc.assign(nloc, kNone);
   std::vector<D3> eye(nloc);
+  std::vector<uint8_t> finite(nloc, 0);
   double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   for (size_t i = 0; i < ranges.size(); ++i) {
     const auto& mv = s.transforms[ranges[i].transform].modelview;
@@ -703,14 +577,16 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
     for (size_t l = 0; l < m.positions.size(); ++l) {
       const auto e = mul4(mv, {m.positions[l][0], m.positions[l][1], m.positions[l][2], 1.0});
       D3 p = {e[0], e[1], e[2]};
-      if (e[3] != 1.0 && e[3] != 0.0) p = {e[0] / e[3], e[1] / e[3], e[2] / e[3]};
+      if (e[3] != 1.0) p = {e[0] / e[3], e[1] / e[3], e[2] / e[3]};
+      const bool ok = e[3] != 0 && std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]) &&
+                      std::fabs(p[0]) < 1e37 && std::fabs(p[1]) < 1e37 && std::fabs(p[2]) < 1e37;
       eye[loc_base[i] + l] = p;
-      if (m.open[l])
+      finite[loc_base[i] + l] = ok;
+      if (ok)
         for (int k = 0; k < 3; ++k) { lo[k] = std::min(lo[k], p[k]); hi[k] = std::max(hi[k], p[k]); }
     }
   }
   {
-    // Groups: objects with the same projection and viewport.
     std::vector<uint32_t> group(ranges.size());
     for (size_t i = 0; i < ranges.size(); ++i) {
       const Transform& t = s.transforms[ranges[i].transform];
@@ -720,16 +596,11 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
         if (u.projection == t.projection && u.viewport == t.viewport) { group[i] = group[j]; break; }
       }
     }
-    sc.welder.reset(nopen, weldTolerance(options.weld_tolerance, lo, hi));
+    sc.welder.reset(nloc, weldTolerance(options.weld_tolerance, lo, hi));
     for (size_t i = 0; i < ranges.size(); ++i) {
-      const FrameCache::Mesh& m = *meshes[i];
-      for (size_t l = 0; l < m.positions.size(); ++l) {
+      for (size_t l = 0; l < meshes[i]->positions.size(); ++l) {
         const uint32_t at = loc_base[i] + uint32_t(l);
-        if (!m.open[l]) {
-          global_loc[at] = uint32_t(f.locations.size());
-          f.locations.push_back(toFloat(eye[at]));
-          continue;
-        }
+        if (!finite[at]) continue;
         const uint32_t rep = sc.welder.weld(eye[at], at, group[i]);
         if (rep == at) {
           global_loc[at] = uint32_t(f.locations.size());
@@ -742,191 +613,231 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
   }
   timer.done("weld");
 
-  // Vertices and their attributes. Vertices of different objects at a shared
-  // location stay distinct only if their attributes differ.
-  std::vector<uint32_t> vert_base(ranges.size());
+  // Vertices: a location and attribute values; the same pair from different
+  // objects is one vertex.
   const bool want_normals = needs & kNeedVertexNormals;
   {
-    sc.map.reset(nopen + 16);
+    KeyMap& ids = sc.map;
+    ids.reset(nloc + 16);
     KeyMap& normal_ids = sc.map2;
     normal_ids.reset(want_normals ? 1024 : 16);
-    std::vector<uint32_t> vertex_of_local;
+    std::vector<uint32_t>& vertex_of = sc.u32;  // per (object, local vertex), concatenated
+    vertex_of.clear();
+    std::vector<uint32_t> vert_base(ranges.size());
+    std::vector<std::array<float, 4>> colors, texcoords;  // per vertex, deduplicated below
     for (size_t i = 0; i < ranges.size(); ++i) {
       const FrameCache::Mesh& m = *meshes[i];
-      vert_base[i] = uint32_t(f.vertices.size());
+      vert_base[i] = uint32_t(vertex_of.size());
       for (size_t v = 0; v < m.vertex_location.size(); ++v) {
+        const uint32_t loc = global_loc[loc_base[i] + m.vertex_location[v]];
+        if (loc == kNone) { vertex_of.push_back(kNone); continue; }
+        bool inserted;
+        const uint64_t key = mix64(m.vertex_attributes[v] ^ (uint64_t(loc) * 0x9e3779b97f4a7c15ull));
+        const uint32_t g = ids.findOrInsert(key, uint32_t(f.vertices.size()), inserted);
+        vertex_of.push_back(g);
+        if (!inserted) continue;
         const uint32_t bi = ranges[i].first_batch + m.vertex_source[v][0];
         const Batch& bt = s.batches[bi];
         const VertexLayout lay = layoutOf(bt.attribs);
         const float* d = s.vertices(bt) + size_t(m.vertex_source[v][1]) * lay.stride;
         Vertex out;
-        out.location = global_loc[loc_base[i] + m.vertex_location[v]];
+        out.location = loc;
         out.batch = bi;
         if (lay.color >= 0) {
-          out.color = uint32_t(f.colors.size());
-          f.colors.push_back({d[lay.color], d[lay.color + 1], d[lay.color + 2], d[lay.color + 3]});
+          out.color = uint32_t(colors.size());
+          colors.push_back({d[lay.color], d[lay.color + 1], d[lay.color + 2], d[lay.color + 3]});
         }
         if (lay.texcoord[0] >= 0) {
           const float* t = d + lay.texcoord[0];
-          out.texcoord = uint32_t(f.texcoords.size());
-          f.texcoords.push_back({t[0], t[1], t[2], t[3]});
+          out.texcoord = uint32_t(texcoords.size());
+          texcoords.push_back({t[0], t[1], t[2], t[3]});
         }
         if (want_normals && lay.normal >= 0) {
-          const D3 n = normalized(math[i].normal.apply({d[lay.normal], d[lay.normal + 1], d[lay.normal + 2]}));
+          const D3 n = normalized(normal_matrix[i].apply({d[lay.normal], d[lay.normal + 1], d[lay.normal + 2]}));
           const std::array<float, 3> nf = toFloat(n);
-          bool inserted;
           out.normal = normal_ids.findOrInsert(hashBytes(nf.data(), sizeof nf, 1), uint32_t(f.normals.size()), inserted);
           if (inserted) f.normals.push_back(nf);
         }
         f.vertices.push_back(out);
       }
     }
-    // Colours and texcoords were appended per vertex: deduplicate them.
-    auto dedup = [&](std::vector<std::array<float, 4>>& values, uint32_t Vertex::*field) {
-      KeyMap& ids = sc.map;
-      ids.reset(values.size());
-      std::vector<std::array<float, 4>> unique;
+    // Attribute values, deduplicated.
+    auto dedup = [&](std::vector<std::array<float, 4>>& values, std::vector<std::array<float, 4>>& unique,
+                     uint32_t Vertex::*field) {
+      KeyMap& vids = sc.map2;
+      vids.reset(values.size());
       std::vector<uint32_t> remap(values.size());
       for (size_t k = 0; k < values.size(); ++k) {
         bool inserted;
-        remap[k] = ids.findOrInsert(hashBytes(values[k].data(), 16, 2), uint32_t(unique.size()), inserted);
+        remap[k] = vids.findOrInsert(hashBytes(values[k].data(), 16, 2), uint32_t(unique.size()), inserted);
         if (inserted) unique.push_back(values[k]);
       }
       for (Vertex& v : f.vertices)
         if (v.*field != kNone) v.*field = remap[v.*field];
-      values.swap(unique);
     };
-    dedup(f.colors, &Vertex::color);
-    dedup(f.texcoords, &Vertex::texcoord);
-    // Vertices of different objects at a shared (open) location with the
-    // same attribute values are one vertex.
-    KeyMap& ids = sc.map;
-    ids.reset(nopen + 16);
-    std::vector<uint32_t>& remap = sc.u32;
-    remap.resize(f.vertices.size());
-    size_t kept = 0;
+    dedup(colors, f.colors, &Vertex::color);
+    dedup(texcoords, f.texcoords, &Vertex::texcoord);
+
+    // Primitives. Degenerate: fewer than three distinct (eye-space) locations.
     for (size_t i = 0; i < ranges.size(); ++i) {
       const FrameCache::Mesh& m = *meshes[i];
-      for (size_t lv = 0; lv < m.vertex_location.size(); ++lv) {
-        const size_t v = vert_base[i] + lv;
-        const Vertex& x = f.vertices[v];
-        if (m.open[m.vertex_location[lv]]) {
-          bool inserted;
-          const uint64_t key = mix64(m.vertex_attributes[lv] ^ (uint64_t(x.location) * 0x9e3779b97f4a7c15ull));
-          remap[v] = ids.findOrInsert(key, uint32_t(kept), inserted);
-          if (!inserted) continue;
-        } else {
-          remap[v] = uint32_t(kept);
-        }
-        f.vertices[kept++] = x;
-      }
-    }
-    f.vertices.resize(kept);
-    vertex_of_local.swap(remap);
-    // Primitives.
-    for (size_t i = 0; i < ranges.size(); ++i) {
-      const FrameCache::Mesh& m = *meshes[i];
-      auto gv = [&](uint32_t lv) { return vertex_of_local[vert_base[i] + lv]; };
-      for (size_t t = 0; t < m.triangles.size(); ++t) {
+      auto gv = [&](uint32_t lv) { return vertex_of[vert_base[i] + lv]; };
+      for (const auto& lt : m.triangles) {
         Triangle tri;
-        tri.v = {gv(m.triangles[t][0]), gv(m.triangles[t][1]), gv(m.triangles[t][2])};
+        tri.v = {gv(lt[0]), gv(lt[1]), gv(lt[2])};
+        if (tri.v[0] == kNone || tri.v[1] == kNone || tri.v[2] == kNone) { f.dropped++; continue; }
+        const uint32_t a = f.vertices[tri.v[0]].location, b = f.vertices[tri.v[1]].location,
+                       c = f.vertices[tri.v[2]].location;
         tri.object = uint32_t(i);
-        tri.flags = m.triangle_flags[t];
-        if (tri.flags & kTriangleDegenerate) f.degenerate++;
+        if (a == b || b == c || a == c) {
+          tri.flags = kTriangleDegenerate;
+          f.degenerate++;
+        }
         f.triangles.push_back(tri);
       }
-      for (const auto& sg : m.segments) f.segments.push_back({{gv(sg[0]), gv(sg[1])}, kNone});
-      for (uint32_t p : m.points) f.points.push_back(gv(p));
+      for (const auto& sg : m.segments) {
+        const uint32_t a = gv(sg[0]), b = gv(sg[1]);
+        if (a == kNone || b == kNone) { f.dropped++; continue; }
+        f.segments.push_back({{a, b}, kNone});
+      }
+      for (uint32_t p : m.points) {
+        if (gv(p) == kNone) { f.dropped++; continue; }
+        f.points.push_back(gv(p));
+      }
       f.dropped += m.dropped;
     }
-    sc.u32 = std::move(vertex_of_local);
   }
   f.computed |= kNeedLocations;
   if (want_normals) f.computed |= kNeedVertexNormals;
   timer.done("vertices");
 
-  // Objects.
+  // Objects: a new one where the modelview changes (the papers'
+  // assumption); a projection change alone continues the object. Triangles
+  // name their object; until here they name their range.
   {
-    std::vector<uint64_t> seen;
-    uint32_t first_tri = 0;
+    std::vector<uint32_t> object_of(ranges.size(), 0);
+    std::vector<uint64_t> fingerprint;
     for (size_t i = 0; i < ranges.size(); ++i) {
-      Object o;
-      // Identical geometry drawn twice gets two ids, in drawing order.
-      const uint64_t fp = meshes[i]->fingerprint;
-      const uint64_t occurrence = uint64_t(std::count(seen.begin(), seen.end(), fp));
-      seen.push_back(fp);
-      o.id = mix64(fp + occurrence * 0x9e3779b97f4a7c15ull);
-      o.transform = ranges[i].transform;
-      o.first_batch = ranges[i].first_batch;
-      o.batch_count = ranges[i].batch_count;
-      o.first_triangle = first_tri;
-      o.triangle_count = uint32_t(meshes[i]->triangles.size());
-      o.cached = hit[i];
-      first_tri += o.triangle_count;
-      f.objects.push_back(o);
+      const bool same = i > 0 && s.transforms[ranges[i].transform].modelview ==
+                                     s.transforms[ranges[i - 1].transform].modelview;
+      if (!same) fingerprint.push_back(0);
+      object_of[i] = uint32_t(fingerprint.size() - 1);
+      fingerprint.back() = mix64(fingerprint.back() ^ meshes[i]->fingerprint);
     }
-    // The split is always made (triangles name their object); the objects
-    // count as computed when asked for.
-    if (needs & kNeedObjects) f.computed |= kNeedObjects;
+    range_of_triangle.resize(f.triangles.size());
+    for (size_t t = 0; t < f.triangles.size(); ++t) {
+      range_of_triangle[t] = f.triangles[t].object;
+      f.triangles[t].object = object_of[range_of_triangle[t]];
+    }
+    if (needs & kNeedObjects) {
+      std::unordered_map<uint64_t, uint32_t> seen;
+      f.objects.resize(fingerprint.size());
+      for (size_t o = 0; o < fingerprint.size(); ++o) {
+        // Identical geometry drawn twice gets two ids, in drawing order.
+        f.objects[o].id = mix64(fingerprint[o] + seen[fingerprint[o]]++ * 0x9e3779b97f4a7c15ull);
+        f.objects[o].cached = true;
+      }
+      for (size_t i = 0; i < ranges.size(); ++i) {
+        Object& o = f.objects[object_of[i]];
+        if (o.batch_count == 0) {
+          o.transform = ranges[i].transform;
+          o.first_batch = ranges[i].first_batch;
+        }
+        o.batch_count += ranges[i].batch_count;
+        o.cached = o.cached && hit[i];
+      }
+      uint32_t t = 0;
+      for (size_t o = 0; o < f.objects.size(); ++o) {
+        f.objects[o].first_triangle = t;
+        while (t < f.triangles.size() && f.triangles[t].object == o) ++t;
+        f.objects[o].triangle_count = t - f.objects[o].first_triangle;
+      }
+      f.computed |= kNeedObjects;
+    }
   }
 
-  // Edges: an object's edges, joined across objects where both ends are open.
+  // Edges, by bucketing each half-edge (and segment) under its smaller
+  // location: no hash table, and buckets are as small as vertex degrees.
   if (want_edges) {
-    KeyMap& ids = sc.map;
-    ids.reset(nopen * 2 + 16);
-    std::vector<uint32_t> edge_counts;
-    std::vector<std::vector<uint32_t>> edge_of(ranges.size());
-    for (size_t i = 0; i < ranges.size(); ++i) {
-      const FrameCache::Mesh& m = *meshes[i];
-      edge_of[i].resize(m.edges.size());
-      for (size_t e = 0; e < m.edges.size(); ++e) {
-        const uint32_t la = m.edges[e][0], lb = m.edges[e][1];
-        const uint32_t a = global_loc[loc_base[i] + la], b = global_loc[loc_base[i] + lb];
-        uint32_t g;
-        if (m.open[la] && m.open[lb]) {
-          bool inserted;
-          g = ids.findOrInsert(pairKey(a, b), uint32_t(f.edges.size()), inserted);
-          if (!inserted) { edge_of[i][e] = g; edge_counts[g] += m.edge_count[e]; continue; }
+    const size_t nt = f.triangles.size(), ns = f.segments.size(), nl = f.locations.size();
+    std::vector<uint32_t> bucket(nl + 1, 0);
+    struct HalfEdge { uint32_t hi, ref; };  // ref: 3 * triangle + corner, or kSegment | segment
+    constexpr uint32_t kSegment = 0x80000000u;
+    auto ends = [&](uint32_t ref, uint32_t& a, uint32_t& b) {
+      if (ref & kSegment) {
+        const Segment& sg = f.segments[ref & ~kSegment];
+        a = f.vertices[sg.v[0]].location, b = f.vertices[sg.v[1]].location;
+      } else {
+        const Triangle& t = f.triangles[ref / 3];
+        a = f.vertices[t.v[ref % 3]].location, b = f.vertices[t.v[(ref % 3 + 1) % 3]].location;
+      }
+    };
+    auto each = [&](auto&& fn) {
+      for (uint32_t t = 0; t < nt; ++t)
+        if (!(f.triangles[t].flags & kTriangleDegenerate))
+          for (uint32_t k = 0; k < 3; ++k) fn(3 * t + k);
+      for (uint32_t i = 0; i < ns; ++i) fn(kSegment | i);
+    };
+    each([&](uint32_t ref) {
+      uint32_t a, b;
+      ends(ref, a, b);
+      if (a != b) bucket[std::min(a, b) + 1]++;
+    });
+    for (size_t l = 0; l < nl; ++l) bucket[l + 1] += bucket[l];
+    std::vector<HalfEdge> half(bucket[nl]);
+    {
+      std::vector<uint32_t> fill(bucket.begin(), bucket.end() - 1);
+      each([&](uint32_t ref) {
+        uint32_t a, b;
+        ends(ref, a, b);
+        if (a != b) half[fill[std::min(a, b)]++] = {std::max(a, b), ref};
+      });
+    }
+    std::vector<uint32_t> edge_of_half(half.size());
+    for (size_t l = 0; l < nl; ++l) {
+      const uint32_t first = bucket[l], last = bucket[l + 1];
+      const bool sorted = last - first > 32;  // a fan's centre: sort instead of scanning
+      if (sorted)
+        std::sort(half.begin() + first, half.begin() + last,
+                  [](const HalfEdge& x, const HalfEdge& y) { return x.hi < y.hi || (x.hi == y.hi && x.ref < y.ref); });
+      for (uint32_t i = first; i < last; ++i) {
+        uint32_t e = kNone;
+        if (sorted) {
+          if (i > first && half[i - 1].hi == half[i].hi) e = edge_of_half[i - 1];
         } else {
-          g = uint32_t(f.edges.size());
+          for (uint32_t j = first; j < i && e == kNone; ++j)
+            if (half[j].hi == half[i].hi) e = edge_of_half[j];
         }
-        Edge ed;
-        ed.location = {std::min(a, b), std::max(a, b)};
-        f.edges.push_back(ed);
-        edge_counts.push_back(m.edge_count[e]);
-        edge_of[i][e] = g;
+        if (e == kNone) {
+          e = uint32_t(f.edges.size());
+          Edge ed;
+          ed.location = {uint32_t(l), half[i].hi};
+          f.edges.push_back(ed);
+        }
+        edge_of_half[i] = e;
+        const uint32_t ref = half[i].ref;
+        if (ref & kSegment) {
+          f.segments[ref & ~kSegment].edge = e;
+          f.edges[e].flags |= kEdgeDrawn;
+        } else {
+          f.triangles[ref / 3].edge[ref % 3] = e;
+          f.edges[e].face_count++;
+        }
       }
     }
     uint32_t total = 0;
-    for (size_t e = 0; e < f.edges.size(); ++e) {
-      f.edges[e].first_face = total;
-      total += edge_counts[e];
+    for (Edge& e : f.edges) {
+      e.first_face = total;
+      total += e.face_count;
+      e.face_count = 0;
     }
     f.edge_faces.resize(total);
-    uint32_t tri_base = 0;
-    for (size_t i = 0; i < ranges.size(); ++i) {
-      const FrameCache::Mesh& m = *meshes[i];
-      for (size_t t = 0; t < m.triangles.size(); ++t)
-        for (int k = 0; k < 3; ++k)
-          if (const uint32_t le = m.triangle_edges[t][k]; le != kNone) {
-            Edge& e = f.edges[edge_of[i][le]];
-            f.triangles[tri_base + t].edge[k] = edge_of[i][le];
-            f.edge_faces[e.first_face + e.face_count++] = tri_base + uint32_t(t);
-          }
-      tri_base += uint32_t(m.triangles.size());
-    }
-    // Segments: their edges are drawn by the program.
-    {
-      size_t sg = 0;
-      for (size_t i = 0; i < ranges.size(); ++i) {
-        const FrameCache::Mesh& m = *meshes[i];
-        for (size_t k = 0; k < m.segments.size(); ++k, ++sg)
-          if (const uint32_t le = m.segment_edges[k]; le != kNone) {
-            f.segments[sg].edge = edge_of[i][le];
-            f.edges[edge_of[i][le]].flags |= kEdgeDrawn;
-          }
-      }
-    }
+    for (uint32_t t = 0; t < nt; ++t)
+      for (int k = 0; k < 3; ++k)
+        if (const uint32_t e = f.triangles[t].edge[k]; e != kNone) {
+          Edge& ed = f.edges[e];
+          f.edge_faces[ed.first_face + ed.face_count++] = t;
+        }
     for (Edge& e : f.edges) {
       if (e.face_count == 1) { e.flags |= kEdgeBoundary; f.boundary++; }
       if (e.face_count >= 3) { e.flags |= kEdgeNonManifold; f.nonmanifold++; }
@@ -935,16 +846,18 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
     timer.done("edges");
   }
 
-  // Face normals in eye space: the cofactor carries cross products exactly.
+  // Face normals from the eye-space locations, in the program's winding.
   if (needs & kNeedFaceNormals) {
     f.face_normals.resize(f.triangles.size());
-    size_t t = 0;
-    for (size_t i = 0; i < ranges.size(); ++i)
-      for (const auto& n : meshes[i]->face_normals) f.face_normals[t++] = toFloat(normalized(math[i].face.apply(toDouble(n))));
-    for (size_t k = 0; k < f.triangles.size(); ++k) {
-      Triangle& tr = f.triangles[k];
-      const auto& n = f.face_normals[k];
-      if (!(tr.flags & kTriangleDegenerate) && n[0] == 0 && n[1] == 0 && n[2] == 0) tr.flags |= kTriangleZeroArea;
+    for (size_t t = 0; t < f.triangles.size(); ++t) {
+      Triangle& tr = f.triangles[t];
+      if (tr.flags & kTriangleDegenerate) { f.face_normals[t] = {0, 0, 0}; continue; }
+      const D3 a = toDouble(f.locations[f.vertices[tr.v[0]].location]);
+      const D3 b = toDouble(f.locations[f.vertices[tr.v[1]].location]);
+      const D3 c = toDouble(f.locations[f.vertices[tr.v[2]].location]);
+      const D3 n = normalized(cross(sub(b, a), sub(c, a)));
+      f.face_normals[t] = toFloat(n);
+      if (n[0] == 0 && n[1] == 0 && n[2] == 0) tr.flags |= kTriangleZeroArea;
     }
     f.computed |= kNeedFaceNormals;
     timer.done("face_normals");
@@ -963,7 +876,7 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
         Triangle& tr = f.triangles[t];
         if (tr.flags & (kTriangleDegenerate | kTriangleZeroArea)) continue;
         const D3 n = toDouble(f.face_normals[t]);
-        const Transform& xf = s.transforms[f.objects[tr.object].transform];
+        const Transform& xf = s.transforms[ranges[range_of_triangle[t]].transform];
         const D3 p = toDouble(f.locations[f.vertices[tr.v[0]].location]);
         const double d = isOrthographic(xf.projection) ? n[2] : -dot(n, p);
         facing[t] = d > 0 ? 1 : (d < 0 ? -1 : 0);
@@ -981,7 +894,9 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
       return 0;
     };
     for (Edge& e : f.edges) {
-      if (e.face_count < 2) continue;
+      // Only an edge with exactly two faces has a well-defined pair of
+      // neighbours; non-manifold edges (coincident or fin faces) stay unflagged.
+      if (e.face_count != 2) continue;
       const uint32_t f0 = f.edge_faces[e.first_face];
       const int d0 = direction(f0, e.location[0], e.location[1]);
       const D3 n0 = toDouble(f.face_normals[f0]);
@@ -1067,7 +982,7 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
       const double x = c[0] / c[3], y = c[1] / c[3], z = c[2] / c[3];
       const auto& vp = xf.viewport;
       const auto& dr = xf.depth_range;
-      auto finite = [](double d) { return float(std::clamp(d, -1e30, 1e30)); };
+      auto finite = [](double d) { return float(std::isfinite(d) ? std::clamp(d, -1e30, 1e30) : 0.0); };
       f.screen[v] = {finite(vp[0] + (x + 1) * 0.5 * vp[2]), finite(vp[1] + (y + 1) * 0.5 * vp[3]),
                      finite(dr[0] + (z + 1) * 0.5 * (dr[1] - dr[0])), finite(c[3])};
     }
@@ -1098,8 +1013,9 @@ bool clipScreenSegment(const Stream& s, const Frame& f, uint32_t v0, uint32_t v1
   auto window = [&](const std::array<double, 4>& c, std::array<float, 3>& out) {
     const auto& vp = xf.viewport;
     const auto& dr = xf.depth_range;
-    out = {float(vp[0] + (c[0] / c[3] + 1) * 0.5 * vp[2]), float(vp[1] + (c[1] / c[3] + 1) * 0.5 * vp[3]),
-           float(dr[0] + (c[2] / c[3] + 1) * 0.5 * (dr[1] - dr[0]))};
+    auto finite = [](double d) { return float(std::isfinite(d) ? std::clamp(d, -1e30, 1e30) : 0.0); };
+    out = {finite(vp[0] + (c[0] / c[3] + 1) * 0.5 * vp[2]), finite(vp[1] + (c[1] / c[3] + 1) * 0.5 * vp[3]),
+           finite(dr[0] + (c[2] / c[3] + 1) * 0.5 * (dr[1] - dr[0]))};
   };
   window(c0, a);
   window(c1, b);
@@ -1123,7 +1039,7 @@ std::string checkFrame(const Frame& f) {
     const std::string at = "triangle " + std::to_string(t) + ": ";
     for (uint32_t v : tr.v)
       if (v >= nv) return at + "vertex out of range";
-    if (tr.object >= f.objects.size()) return at + "object out of range";
+    if ((f.computed & kNeedObjects) && tr.object >= f.objects.size()) return at + "object out of range";
     const uint32_t l[3] = {f.vertices[tr.v[0]].location, f.vertices[tr.v[1]].location, f.vertices[tr.v[2]].location};
     const bool distinct = l[0] != l[1] && l[1] != l[2] && l[0] != l[2];
     if (distinct == bool(tr.flags & kTriangleDegenerate)) return at + "degenerate flag wrong";
