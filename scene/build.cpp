@@ -530,6 +530,9 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
   std::vector<std::shared_ptr<const FrameCache::Mesh>> meshes(ranges.size());
   std::vector<uint8_t> hit(ranges.size(), 0);
   std::vector<uint32_t> range_of_triangle;
+  // Locations in double precision: face normals and facing are computed from
+  // these, not from the float copies (grazing faces of fine meshes).
+  std::vector<D3> eye_of_location;
   for (size_t i = 0; i < ranges.size(); ++i) {
     if (cache) {
       const uint64_t key = objectKey(s, ranges[i], options);
@@ -605,6 +608,7 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
         if (rep == at) {
           global_loc[at] = uint32_t(f.locations.size());
           f.locations.push_back(toFloat(eye[at]));
+          eye_of_location.push_back(eye[at]);
         } else {
           global_loc[at] = global_loc[rep];
         }
@@ -847,15 +851,18 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
   }
 
   // Face normals from the eye-space locations, in the program's winding.
+  std::vector<D3> face_normal_d;
   if (needs & kNeedFaceNormals) {
     f.face_normals.resize(f.triangles.size());
+    face_normal_d.assign(f.triangles.size(), {0, 0, 0});
     for (size_t t = 0; t < f.triangles.size(); ++t) {
       Triangle& tr = f.triangles[t];
       if (tr.flags & kTriangleDegenerate) { f.face_normals[t] = {0, 0, 0}; continue; }
-      const D3 a = toDouble(f.locations[f.vertices[tr.v[0]].location]);
-      const D3 b = toDouble(f.locations[f.vertices[tr.v[1]].location]);
-      const D3 c = toDouble(f.locations[f.vertices[tr.v[2]].location]);
+      const D3& a = eye_of_location[f.vertices[tr.v[0]].location];
+      const D3& b = eye_of_location[f.vertices[tr.v[1]].location];
+      const D3& c = eye_of_location[f.vertices[tr.v[2]].location];
       const D3 n = normalized(cross(sub(b, a), sub(c, a)));
+      face_normal_d[t] = n;
       f.face_normals[t] = toFloat(n);
       if (n[0] == 0 && n[1] == 0 && n[2] == 0) tr.flags |= kTriangleZeroArea;
     }
@@ -875,9 +882,9 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
       for (size_t t = 0; t < f.triangles.size(); ++t) {
         Triangle& tr = f.triangles[t];
         if (tr.flags & (kTriangleDegenerate | kTriangleZeroArea)) continue;
-        const D3 n = toDouble(f.face_normals[t]);
+        const D3& n = face_normal_d[t];
         const Transform& xf = s.transforms[ranges[range_of_triangle[t]].transform];
-        const D3 p = toDouble(f.locations[f.vertices[tr.v[0]].location]);
+        const D3& p = eye_of_location[f.vertices[tr.v[0]].location];
         const double d = isOrthographic(xf.projection) ? n[2] : -dot(n, p);
         facing[t] = d > 0 ? 1 : (d < 0 ? -1 : 0);
         if (facing[t] > 0) tr.flags |= kTriangleFront;
@@ -899,14 +906,14 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
       if (e.face_count != 2) continue;
       const uint32_t f0 = f.edge_faces[e.first_face];
       const int d0 = direction(f0, e.location[0], e.location[1]);
-      const D3 n0 = toDouble(f.face_normals[f0]);
+      const D3& n0 = face_normal_d[f0];
       for (uint32_t k = 1; k < e.face_count; ++k) {
         const uint32_t fk = f.edge_faces[e.first_face + k];
         // Consistent windings traverse a shared edge in opposite directions.
         const double flip = direction(fk, e.location[0], e.location[1]) == d0 ? -1.0 : 1.0;
         if (want_sil && facing[f0] != 0 && facing[fk] != 0 && facing[f0] != flip * facing[fk]) e.flags |= kEdgeSilhouette;
         if (want_crease) {
-          const D3 nk = toDouble(f.face_normals[fk]);
+          const D3& nk = face_normal_d[fk];
           if ((n0[0] || n0[1] || n0[2]) && (nk[0] || nk[1] || nk[2])) {
             const D3 m = {flip * nk[0], flip * nk[1], flip * nk[2]};
             if (std::atan2(length(cross(n0, m)), dot(n0, m)) > crease) e.flags |= kEdgeCrease;
@@ -947,14 +954,14 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
     f.corner_normals.assign(f.triangles.size() * 3, {0, 0, 0});
     for (uint32_t t = 0; t < f.triangles.size(); ++t) {
       const Triangle& tr = f.triangles[t];
-      const D3 nt = toDouble(f.face_normals[t]);
+      const D3& nt = face_normal_d[t];
       for (int k = 0; k < 3; ++k) {
         if (tr.flags & kTriangleDegenerate) { f.corner_normals[3 * t + k] = f.face_normals[t]; continue; }
         const uint32_t loc = f.vertices[tr.v[k]].location;
         D3 sum = {0, 0, 0};
         for (uint32_t a = first[loc]; a < first[loc + 1]; ++a) {
           const uint32_t u = around[a];
-          const D3 nu = toDouble(f.face_normals[u]);
+          const D3& nu = face_normal_d[u];
           if (u != t && dot(nu, nt) < cos_crease) continue;
           const double w = cornerAngle(u, loc);
           sum = {sum[0] + w * nu[0], sum[1] + w * nu[1], sum[2] + w * nu[2]};
