@@ -6,8 +6,8 @@ cd "$(dirname "$0")/.."
 out=docs/performance.md
 tmp=$(mktemp)
 cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //')
-echo "==> glxgears passthrough overhead (about 4 minutes)" >&2
-gears=$(python3 bench/glxgears_overhead.py build)
+echo "==> glxgears passthrough overhead (about 7 minutes)" >&2
+gears=$(python3 bench/glxgears_overhead.py build --rounds 5)
 echo "==> reconstruction against meshoptimizer (a few minutes)" >&2
 recon_cmd="build/bin/restyle_bench_reconstruct --sizes 10000,100000,1000000 --reps 7"
 if [[ -x build/bin/restyle_bench_reconstruct ]]; then
@@ -31,7 +31,7 @@ Last run: $(date -u +%Y-%m-%d), $(nproc) cores, ${cpu}, Mesa $(dpkg-query -W -f=
 
 ## Layer overhead on glxgears
 
-Command: \`python3 bench/glxgears_overhead.py build\` (3 alternating rounds
+Command: \`python3 bench/glxgears_overhead.py build --rounds 5\` (5 alternating rounds
 of 11 s per configuration and window size; the fps of glxgears' last 5-second
 report of each run; the median of the rounds).
 
