@@ -882,7 +882,6 @@ void Context::emit(scene::Primitive prim, uint32_t attribs, const float* verts, 
 void Context::endFrame(scene::FrameEnd reason, bool always) {
   if (in_begin_) return;  // a swap or read inside glBegin/glEnd is an error
   const bool swap = reason == scene::FrameEnd::SwapBuffers;
-  if (swap) saw_swap_ = true;
   const bool empty = stream_.batches.empty() && !frame_dropped_;
   if (empty && swap && ended_by_read_) {
     // The program read the finished image (glReadPixels, ...) and then

@@ -156,8 +156,6 @@ class Context {
   // Ends the frame: hands the Stream to the sink (layer.cpp) and starts a
   // new one. Unless always, an empty frame is not handed on.
   void endFrame(scene::FrameEnd reason, bool always);
-  bool sawSwap() const { return saw_swap_; }
-  bool inBegin() const { return in_begin_; }
 
   // The current Stream (for tests).
   const scene::Stream& stream() const { return stream_; }
@@ -204,7 +202,7 @@ class Context {
   uint32_t number_;
   std::shared_ptr<ShareGroup> share_;
   Api api_;
-  bool drawable_initialized_ = false, single_buffered_ = false, saw_swap_ = false;
+  bool drawable_initialized_ = false, single_buffered_ = false;
 
   // Matrices.
   uint32_t matrix_mode_ = 0x1700;  // GL_MODELVIEW

@@ -49,7 +49,6 @@ class GridWelder {
   // p must be finite.
   uint32_t weld(const std::array<double, 3>& p, uint32_t index, uint32_t group = 0);
 
-  size_t representatives() const { return reps_.size(); }
 
  private:
   // 16 bytes: cell coordinates fit in 32 bits (the tolerance is at least a

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "scene/frame.h"
+#include "tests/unit/frame_expect.h"
 #include "tests/unit/frame_testing.h"
 
 namespace restyle::scene {
@@ -437,26 +438,7 @@ TEST(FrameProperties, RandomNeedsAgreeWithAll) {
     const Frame f = built(b.stream, o);
     const uint32_t c = f.computed;
     EXPECT_EQ(c & closeNeeds(needs), closeNeeds(needs));  // exactness: FrameNeeds tests
-    EXPECT_TRUE(f.locations == all.locations);
-    if (c & kNeedEdges) {
-      ASSERT_EQ(f.edges.size(), all.edges.size());
-      EXPECT_TRUE(f.edge_faces == all.edge_faces);
-    }
-    if (c & kNeedSilhouettes) {
-      EXPECT_EQ(f.silhouettes, all.silhouettes);
-    }
-    if (c & kNeedCreases) {
-      EXPECT_EQ(f.creases, all.creases);
-    }
-    if (c & kNeedFaceNormals) {
-      EXPECT_TRUE(f.face_normals == all.face_normals);
-    }
-    if (c & kNeedSmoothNormals) {
-      EXPECT_TRUE(f.corner_normals == all.corner_normals);
-    }
-    if (c & kNeedScreen) {
-      EXPECT_TRUE(f.screen == all.screen);
-    }
+    expectSameAsFullBuild(f, all);
   }
 }
 
