@@ -20,6 +20,10 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
+find_package(Vulkan REQUIRED)
+# Threads before glslang: its targets name Threads::Threads (PLATFORM.md).
+find_package(glslang CONFIG REQUIRED)
+find_package(tomlplusplus CONFIG REQUIRED)
 
 # Warnings for our own targets only.
 add_library(restyle_warnings INTERFACE)
@@ -43,6 +47,8 @@ endif()
 include_directories(${CMAKE_SOURCE_DIR})
 
 add_subdirectory(scene)
+add_subdirectory(styles)
+add_subdirectory(vk)
 add_subdirectory(intercept)
 add_subdirectory(cli)
 add_subdirectory(bench)
