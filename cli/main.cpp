@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/render.h"
 #include "scene/frame.h"
 #include "scene/rsf.h"
 
@@ -446,6 +447,24 @@ has these fields (stable names; a count that was not computed is null):
   demo->add_option("--size", demo_size, "Image size WxH");
   demo->add_option("--frames", demo_frames, "Frames the demo draws")->check(CLI::Range(1, 1000));
 
+  auto* render = app.add_subcommand("render", "Draw a captured frame in a style with Vulkan and write a PNG");
+  restyle::cli::RenderOptions ro;
+  render->add_option("file", ro.input, "FILE.rsf")->required();
+  render->add_option("-o,--output", ro.output, "The PNG to write")->required();
+  render->add_option("--style", ro.style, "A built-in style (restyle styles) or a style file (default passthrough)");
+  render->add_option("--frame", ro.frame, "Which frame of the file (from 0)");
+  render->add_option("--size", ro.size, "Image size WxH (default: the program's window)");
+  render->add_option("--msaa", ro.msaa, "Samples per pixel: 1 or 4")->check(CLI::IsMember({1, 4}));
+  render->add_option("--device", ro.device, "Vulkan device: index or part of its name (restyle devices; default lavapipe)");
+  render->add_flag("--validate", ro.validate, "Enable the Vulkan validation layers (exit 3 on any message)");
+  render->add_option("--crease-deg", ro.crease_degrees, "Crease threshold in degrees (default 60)")
+      ->check(CLI::Range(0.0, 180.0));
+
+  app.add_subcommand("devices", "List the Vulkan devices and whether restyle can use them");
+  auto* styles_cmd = app.add_subcommand("styles", "List the built-in styles");
+  std::string style_path_of;
+  styles_cmd->add_option("--path", style_path_of, "Print the file style NAME is loaded from");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -459,5 +478,8 @@ has these fields (stable names; a count that was not computed is null):
     return runInfo(info_path, io);
   }
   if (*demo) return runDemo(demo_out, demo_size, demo_frames);
+  if (*render) return restyle::cli::runRender(ro);
+  if (app.got_subcommand("devices")) return restyle::cli::runDevices();
+  if (*styles_cmd) return restyle::cli::runStyles(style_path_of);
   return 0;
 }

@@ -1,5 +1,6 @@
 #include "scene/gpu.h"
 
+#include <cmath>
 #include <cstring>
 
 namespace restyle::scene {
@@ -38,8 +39,15 @@ void buildGpuBuffers(const Stream& s, const Frame& f, GpuBuffers& out) {
     g.info = {x.batch, object_of_batch[x.batch], x.location, 0};
   }
   out.triangles.clear();
-  for (const Triangle& t : f.triangles)
-    if (!(t.flags & kTriangleDegenerate)) out.triangles.insert(out.triangles.end(), t.v.begin(), t.v.end());
+  constexpr uint32_t kGlFlat = 0x1D00;
+  for (const Triangle& t : f.triangles) {
+    if (t.flags & kTriangleDegenerate) continue;
+    const Batch& b = s.batches[f.vertices[t.v[0]].batch];
+    if (s.states[b.state].shade_model == kGlFlat)
+      out.triangles.insert(out.triangles.end(), {t.v[2], t.v[0], t.v[1]});
+    else
+      out.triangles.insert(out.triangles.end(), t.v.begin(), t.v.end());
+  }
   out.edges.clear();
   if (f.computed & kNeedEdges) {
     // An end vertex per location: the first vertex at it.
@@ -91,6 +99,60 @@ void buildGpuBuffers(const Stream& s, const Frame& f, GpuBuffers& out) {
     g.depth_range = {t.depth_range[0], t.depth_range[1], 0, 0};
     g.info = {bt.state, object_of_batch[b], uint32_t(bt.primitive), 0};
   }
+  out.states.resize(s.states.size());
+  for (size_t i = 0; i < s.states.size(); ++i) out.states[i] = gpuStateOf(s.states[i]);
+}
+
+gpu::RsState gpuStateOf(const RenderState& r) {
+  // GL enum values, as RenderState keeps them.
+  constexpr uint32_t kCw = 0x0900, kFront = 0x0404, kBack = 0x0405, kFrontAndBack = 0x0408;
+  constexpr uint32_t kAmbient = 0x1200, kDiffuse = 0x1201, kSpecular = 0x1202, kEmission = 0x1600,
+                     kAmbientAndDiffuse = 0x1602, kFlat = 0x1D00;
+  auto v4 = [](const std::array<float, 4>& a) { return gpu::vec4{a[0], a[1], a[2], a[3]}; };
+  gpu::RsState g{};
+  g.flags.x = r.enables & (kEnableLighting | kEnableColorMaterial | kEnableCullFace | kEnableDepthTest | kEnableBlend);
+  g.flags.y = r.light_enables & 0xffu;
+  uint32_t z = 0;
+  if (r.shade_model == kFlat) z |= RS_STATE_FLAT;
+  if (r.light_model_two_side) z |= RS_STATE_TWO_SIDE;
+  if (r.light_model_local_viewer) z |= RS_STATE_LOCAL_VIEWER;
+  if (r.front_face == kCw) z |= RS_STATE_FRONT_CW;
+  if (r.cull_face_mode == kFront || r.cull_face_mode == kFrontAndBack) z |= RS_STATE_CULL_FRONT;
+  if (r.cull_face_mode == kBack || r.cull_face_mode == kFrontAndBack) z |= RS_STATE_CULL_BACK;
+  g.flags.z = z;
+  if (r.enables & kEnableColorMaterial) {
+    uint32_t cm = 0;
+    switch (r.color_material_mode) {
+      case kAmbient: cm = RS_CM_AMBIENT; break;
+      case kDiffuse: cm = RS_CM_DIFFUSE; break;
+      case kSpecular: cm = RS_CM_SPECULAR; break;
+      case kEmission: cm = RS_CM_EMISSION; break;
+      case kAmbientAndDiffuse: cm = RS_CM_AMBIENT | RS_CM_DIFFUSE; break;
+      default: break;
+    }
+    if (r.color_material_face == kFront || r.color_material_face == kFrontAndBack) cm |= RS_CM_FRONT;
+    if (r.color_material_face == kBack || r.color_material_face == kFrontAndBack) cm |= RS_CM_BACK;
+    g.color_material.x = cm;
+  }
+  g.light_model_ambient = v4(r.light_model_ambient);
+  g.sizes = {r.line_width, r.point_size, 0, 0};
+  for (int side = 0; side < 2; ++side) {
+    const MaterialState& m = r.material[side];
+    g.material[side] = {v4(m.ambient), v4(m.diffuse), v4(m.specular), v4(m.emission), {m.shininess, 0, 0, 0}};
+  }
+  for (int i = 0; i < 8; ++i) {
+    const LightState& l = r.lights[i];
+    gpu::RsLight& o = g.lights[i];
+    o.ambient = v4(l.ambient);
+    o.diffuse = v4(l.diffuse);
+    o.specular = v4(l.specular);
+    o.position = v4(l.position);
+    const bool spot = l.spot_cutoff != 180.0f;
+    o.spot = {l.spot_direction[0], l.spot_direction[1], l.spot_direction[2],
+              spot ? std::cos(l.spot_cutoff * 3.14159265358979f / 180.0f) : -2.0f};
+    o.attenuation = {l.constant_attenuation, l.linear_attenuation, l.quadratic_attenuation, l.spot_exponent};
+  }
+  return g;
 }
 
 }  // namespace restyle::scene

@@ -15,11 +15,16 @@ struct GpuBuffers {
   std::vector<gpu::RsEdge> edges;
   std::vector<uint32_t> lines, points;
   std::vector<gpu::RsBatch> batches;
+  std::vector<gpu::RsState> states;  // one per Stream state
 };
+
+// The fixed-function state as the GPU reads it.
+gpu::RsState gpuStateOf(const RenderState& state);
 
 // Fills out from a Frame built from stream. Uses what the Frame computed:
 // edges only when it has them, normals in the order program's > smooth >
-// face. Reuses out's memory.
+// face. Triangles of flat-shaded batches start at GL's provoking vertex (the
+// last), which is Vulkan's (the first). Reuses out's memory.
 void buildGpuBuffers(const Stream& stream, const Frame& frame, GpuBuffers& out);
 
 }  // namespace restyle::scene

@@ -9,6 +9,11 @@
 //                           find silhouettes per view) and the flags
 //   lines      uint[2 * n]  the program's segments; points: uint[n]
 //   batches    RsBatch[]    matrices, viewport and depth range per batch
+//   states     RsState[]    the fixed-function state per Stream state: lights,
+//                           materials, enables (for passthrough and styles
+//                           that follow the program's own lighting)
+//   globals    RsGlobals    one per frame: target and window size, the key
+//                           light, time (a uniform block)
 #ifndef RESTYLE_FRAME_LAYOUT_H
 #define RESTYLE_FRAME_LAYOUT_H
 
@@ -53,7 +58,62 @@ struct RsBatch {
   uvec4 info;        // x: state index, y: object, z: primitive (0 points, 1 lines, 2 triangles), w: 0
 };
 
+// RsState.flags.x bits (as scene::Enable) and RsState.flags.z bits.
+#define RS_ENABLE_LIGHTING 1u
+#define RS_ENABLE_COLOR_MATERIAL 2u
+#define RS_ENABLE_CULL_FACE 4u
+#define RS_ENABLE_DEPTH_TEST 8u
+#define RS_ENABLE_BLEND 16u
+#define RS_STATE_FLAT 1u         // glShadeModel(GL_FLAT)
+#define RS_STATE_TWO_SIDE 2u     // GL_LIGHT_MODEL_TWO_SIDE
+#define RS_STATE_LOCAL_VIEWER 4u // GL_LIGHT_MODEL_LOCAL_VIEWER
+#define RS_STATE_FRONT_CW 8u     // glFrontFace(GL_CW)
+#define RS_STATE_CULL_FRONT 16u  // glCullFace(GL_FRONT or GL_FRONT_AND_BACK)
+#define RS_STATE_CULL_BACK 32u   // glCullFace(GL_BACK or GL_FRONT_AND_BACK)
+// RsState.color_material.x: which material colours follow the vertex colour.
+#define RS_CM_AMBIENT 1u
+#define RS_CM_DIFFUSE 2u
+#define RS_CM_SPECULAR 4u
+#define RS_CM_EMISSION 8u
+#define RS_CM_FRONT 16u
+#define RS_CM_BACK 32u
+
+struct RsLight {
+  vec4 ambient;
+  vec4 diffuse;
+  vec4 specular;
+  vec4 position;     // eye space (w = 0: directional)
+  vec4 spot;         // xyz: eye-space direction; w: cos(cutoff), -2 when no spot (cutoff 180)
+  vec4 attenuation;  // constant, linear, quadratic, spot exponent
+};
+
+struct RsMaterial {
+  vec4 ambient;
+  vec4 diffuse;
+  vec4 specular;
+  vec4 emission;
+  vec4 shininess;  // x
+};
+
+struct RsState {
+  uvec4 flags;               // x: RS_ENABLE_* bits, y: enabled lights (bit i), z: RS_STATE_* bits, w: 0
+  uvec4 color_material;      // x: RS_CM_* bits (0 when colour material is off)
+  vec4 light_model_ambient;
+  vec4 sizes;                // x: glLineWidth, y: glPointSize (GL window pixels)
+  RsMaterial material[2];    // front, back
+  RsLight lights[8];
+};
+
+struct RsGlobals {
+  vec4 target;     // width, height, 1 / width, 1 / height of the image drawn
+  vec4 window;     // width, height of the program's window (GL window coordinates), 0, 0
+  vec4 light;      // xyz: unit eye-space direction toward the key light; w: 1 when it is the program's
+  vec4 time;       // seconds since start, frame number, 0, 0
+};
+
 #ifdef __cplusplus
+static_assert(sizeof(RsLight) == 96 && sizeof(RsMaterial) == 80 && sizeof(RsState) == 992, "std430 layout");
+static_assert(sizeof(RsGlobals) == 64, "std140 layout");
 static_assert(sizeof(RsVertex) == 80 && sizeof(RsEdge) == 48 && sizeof(RsBatch) == 176, "std430 layout");
 }  // namespace restyle::gpu
 #endif

@@ -1,0 +1,126 @@
+// restyle render, devices, styles: drawing captured frames with a style on
+// the Vulkan device, and listing what there is to draw with.
+#include "cli/render.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "scene/rsf.h"
+#include "styles/style.h"
+#include "vk/restyler.h"
+
+namespace restyle::cli {
+
+namespace fs = std::filesystem;
+
+bool parseSize(const std::string& s, uint32_t& w, uint32_t& h) {
+  unsigned a = 0, b = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(s.c_str(), "%u%c%u%c", &a, &x, &b, &extra) != 3 || (x != 'x' && x != 'X')) return false;
+  if (a == 0 || b == 0 || a > 16384 || b > 16384) return false;
+  w = a;
+  h = b;
+  return true;
+}
+
+int runRender(const RenderOptions& o) {
+  std::vector<scene::Stream> frames;
+  std::string error;
+  if (!scene::loadCapture(o.input, frames, error)) {
+    std::fprintf(stderr, "restyle: %s\n", error.c_str());
+    return 2;
+  }
+  if (frames.empty()) {
+    std::fprintf(stderr, "restyle: %s holds no frames\n", o.input.c_str());
+    return 2;
+  }
+  if (o.frame >= frames.size()) {
+    std::fprintf(stderr, "restyle: --frame %llu: %s holds frames 0..%zu\n", static_cast<unsigned long long>(o.frame),
+                 o.input.c_str(), frames.size() - 1);
+    return 2;
+  }
+  vk::RenderSettings settings;
+  if (!o.size.empty() && !parseSize(o.size, settings.width, settings.height)) {
+    std::fprintf(stderr, "restyle: --size %s: expected WxH, each 1..16384\n", o.size.c_str());
+    return 2;
+  }
+  settings.msaa = o.msaa;
+  vk::RestylerOptions ro;
+  ro.device.device = o.device;
+  ro.device.validate = o.validate;
+  ro.crease_degrees = o.crease_degrees;
+  auto restyler = vk::Restyler::create(ro);
+  if (!restyler) {
+    std::fprintf(stderr, "restyle: Vulkan: %s\n", restyler.error().str().c_str());
+    return 1;
+  }
+  vk::Restyler& r = **restyler;
+  if (!r.setStyle(o.style, error)) {
+    std::fprintf(stderr, "%s\n", error.c_str());
+    return 2;
+  }
+  // Earlier frames go through the builder first, so the cache is warm as in
+  // a live program.
+  vk::Pixels pixels;
+  vk::FrameTimes times;
+  const scene::Stream& s = frames[o.frame];
+  settings.frame = s.frame;
+  auto st = r.render(s, settings, pixels, &times);
+  if (!st) {
+    std::fprintf(stderr, "restyle: render: %s\n", st.error().str().c_str());
+    return 1;
+  }
+  if (!vk::writePng(o.output, pixels, error)) {
+    std::fprintf(stderr, "restyle: %s\n", error.c_str());
+    return 1;
+  }
+  std::fprintf(stderr, "restyle: %s: %ux%u, style %s on %s, build %.2f ms, draw %.2f ms\n", o.output.c_str(),
+               pixels.width, pixels.height, r.style()->name.c_str(), r.context().info().name.c_str(), times.build_ms,
+               times.render.draw_ms);
+  if (o.validate && r.context().validationMessages()) {
+    std::fprintf(stderr, "restyle: %u validation messages\n", r.context().validationMessages());
+    return 3;
+  }
+  return 0;
+}
+
+int runDevices() {
+  auto list = vk::Context::listDevices();
+  if (!list) {
+    std::fprintf(stderr, "restyle: Vulkan: %s\n", list.error().str().c_str());
+    return 1;
+  }
+  for (const auto& d : *list)
+    std::printf("%u  %-40s %-10s Vulkan %u.%u%s%s\n", d.index, d.name.c_str(), d.type.c_str(),
+                VK_API_VERSION_MAJOR(d.api_version), VK_API_VERSION_MINOR(d.api_version), d.usable ? "" : "  unusable: ",
+                d.why_not.c_str());
+  return 0;
+}
+
+int runStyles(const std::string& path_of) {
+  if (!path_of.empty()) {
+    const std::string p = styles::resolveStylePath(path_of);
+    if (p.empty()) {
+      std::fprintf(stderr, "restyle: no style '%s'\n", path_of.c_str());
+      return 2;
+    }
+    std::printf("%s\n", fs::absolute(p).c_str());
+    return 0;
+  }
+  int rc = 0;
+  for (const auto& name : styles::builtinStyleNames()) {
+    styles::Style s;
+    styles::LoadError e;
+    const std::string p = styles::resolveStylePath(name);
+    if (p.empty() || !styles::loadStyle(p, {vk::builtinShaderDir()}, s, e)) {
+      std::printf("%-20s (cannot load: %s)\n", name.c_str(), p.empty() ? "missing" : e.str().c_str());
+      rc = 1;
+      continue;
+    }
+    std::printf("%-20s %s\n", name.c_str(), s.description.c_str());
+  }
+  return rc;
+}
+
+}  // namespace restyle::cli

@@ -1,0 +1,265 @@
+// The shader side of restyle: every style's shaders #include this file.
+//
+// It declares the Frame's buffers (set 0, layout in frame_layout.h), the
+// style's params (each param is a #define naming its slot, generated into
+// the preamble together with RS_TEXTURES, the style's samplers in set 1),
+// the pass's push constants, and the helpers the built-in shaders share:
+// per-batch projection into the target (rsPosition), fixed-function
+// lighting (rsLighting), culling as the program asked (rsProgramCulled),
+// screen-space wide lines (rsLineQuad / rsLineAlpha) and hashing.
+//
+// The preamble also defines RS_STAGE_VERTEX / _GEOMETRY / _FRAGMENT and the
+// pass's source (RS_SOURCE_TRIANGLES, _EDGES, _LINES, _POINTS, _FULLSCREEN).
+#ifndef RESTYLE_GLSL
+#define RESTYLE_GLSL
+
+#include "frame_layout.h"
+
+#ifndef RS_PARAM_SLOTS
+#define RS_PARAM_SLOTS 1
+#endif
+#ifndef RS_TEXTURES
+#define RS_TEXTURES
+#endif
+
+layout(set = 0, binding = 0, std140) uniform RsGlobalsBlock { RsGlobals rs; };
+layout(set = 0, binding = 1, std140) uniform RsParamsBlock { vec4 rs_params[RS_PARAM_SLOTS]; };
+layout(set = 0, binding = 2, std430) readonly buffer RsVertices { RsVertex rs_vertices[]; };
+layout(set = 0, binding = 3, std430) readonly buffer RsBatches { RsBatch rs_batches[]; };
+layout(set = 0, binding = 4, std430) readonly buffer RsStates { RsState rs_states[]; };
+layout(set = 0, binding = 5, std430) readonly buffer RsEdges { RsEdge rs_edges[]; };
+layout(set = 0, binding = 6, std430) readonly buffer RsEdgeList { uint rs_edge_list[]; };
+layout(push_constant) uniform RsPassBlock {
+  uint edge_offset;  // this pass's first entry in rs_edge_list
+  uint flags;        // bit 0: the GPU decides silhouettes
+  uint edge_filter;  // RS_EDGE_* bits the pass draws
+  uint repeat;       // instances drawn
+  float depth_bias;  // window-depth units toward the eye
+  uint index;        // the pass's number in the style
+  uint cull;         // 0 none, 1 back, 2 front
+  uint pad;
+} rs_pass;
+
+RS_TEXTURES
+
+const float RS_PI = 3.14159265358979;
+
+// Integer hash (lowbias32) and a float in [0, 1) from it.
+uint rsHash(uint x) {
+  x ^= x >> 16; x *= 0x7feb352du;
+  x ^= x >> 15; x *= 0x846ca68bu;
+  x ^= x >> 16;
+  return x;
+}
+float rsHash01(uint x) { return float(rsHash(x) >> 8) * (1.0 / 16777216.0); }
+
+// True when batch b's projection is orthographic (its last row is 0 0 0 1).
+bool rsOrthographic(uint b) { return rs_batches[b].projection[3][3] == 1.0 && rs_batches[b].projection[2][3] == 0.0; }
+
+// The eye-space direction toward the eye from an eye-space point.
+vec3 rsViewDir(vec3 eye, uint b) { return rsOrthographic(b) ? vec3(0.0, 0.0, 1.0) : normalize(-eye); }
+
+// GL's viewport and depth-range transform of batch b, expressed on clip
+// coordinates (so clipping stays exact): clip space of the batch -> clip
+// space of the whole target, where the program's window fills the target.
+vec4 rsToTarget(vec4 clip, RsBatch b) {
+  vec2 win = rs.window.xy;
+  vec2 s = b.viewport.zw / win;
+  vec2 o = (2.0 * b.viewport.xy + b.viewport.zw) / win - 1.0;
+  float zs = 0.5 * (b.depth_range.y - b.depth_range.x);
+  float zo = 0.5 * (b.depth_range.y + b.depth_range.x);
+  return vec4(clip.xy * s + o * clip.w, clip.z * zs + zo * clip.w, clip.w);
+}
+
+// Pixels of the target per pixel of the program's window.
+float rsPixelScale() { return rs.target.y / rs.window.y; }
+// The program's glLineWidth / glPointSize for batch b, in target pixels.
+float rsProgramLineWidth(uint b) { return rs_states[rs_batches[b].info.x].sizes.x * rsPixelScale(); }
+float rsProgramPointSize(uint b) { return rs_states[rs_batches[b].info.x].sizes.y * rsPixelScale(); }
+
+// Target clip coordinates -> pixels (x right, y up as in GL) and back.
+vec2 rsToPixels(vec4 p) { return (p.xy / p.w * 0.5 + 0.5) * rs.target.xy; }
+vec4 rsFromPixels(vec2 px, float z, float w) { return vec4((px * rs.target.zw * 2.0 - 1.0) * w, z, w); }
+
+#ifdef RS_STAGE_VERTEX
+out gl_PerVertex {
+  vec4 gl_Position;
+#ifdef RS_SOURCE_POINTS
+  float gl_PointSize;
+#endif
+  float gl_ClipDistance[6];
+};
+
+// The position of an eye-space point of batch b in the target, with GL's
+// six view-volume planes as clip distances and the pass's depth bias.
+vec4 rsPosition(vec3 eye, uint b) {
+  RsBatch bt = rs_batches[b];
+  vec4 clip = bt.projection * vec4(eye, 1.0);
+  gl_ClipDistance[0] = clip.w + clip.x;
+  gl_ClipDistance[1] = clip.w - clip.x;
+  gl_ClipDistance[2] = clip.w + clip.y;
+  gl_ClipDistance[3] = clip.w - clip.y;
+  gl_ClipDistance[4] = clip.w + clip.z;  // the near plane
+  gl_ClipDistance[5] = clip.w - clip.z;
+  vec4 p = rsToTarget(clip, bt);
+  p.z -= rs_pass.depth_bias * p.w;
+  return p;
+}
+
+// The vertex an edge pass's vertex stands for: edge rs_edge_list[...], end
+// gl_VertexIndex & 1.
+uint rsEdgeOfVertex() { return rs_edge_list[rs_pass.edge_offset + uint(gl_VertexIndex) / 2u]; }
+uint rsEdgeEndVertex(uint e) {
+  RsEdge ed = rs_edges[e];
+  return (gl_VertexIndex & 1) == 0 ? ed.info.x : ed.info.y;
+}
+
+// GL fixed-function lighting of one vertex (OpenGL 2.1 §2.14.1), for the
+// front face (back = false) or the back face. color is the vertex colour
+// (colour material).
+vec4 rsLighting(RsState st, vec3 eye, vec3 n, vec4 color, bool back) {
+  if ((st.flags.x & RS_ENABLE_LIGHTING) == 0u) return color;
+  uint side = back ? 1u : 0u;
+  RsMaterial m = st.material[side];
+  uint cm = st.color_material.x;
+  if ((cm & (back ? RS_CM_BACK : RS_CM_FRONT)) != 0u) {
+    if ((cm & RS_CM_AMBIENT) != 0u) m.ambient = color;
+    if ((cm & RS_CM_DIFFUSE) != 0u) m.diffuse = color;
+    if ((cm & RS_CM_SPECULAR) != 0u) m.specular = color;
+    if ((cm & RS_CM_EMISSION) != 0u) m.emission = color;
+  }
+  if (back) n = -n;
+  vec3 c = m.emission.rgb + m.ambient.rgb * st.light_model_ambient.rgb;
+  vec3 v = (st.flags.z & RS_STATE_LOCAL_VIEWER) != 0u ? normalize(-eye) : vec3(0.0, 0.0, 1.0);
+  for (int i = 0; i < 8; ++i) {
+    if ((st.flags.y & (1u << uint(i))) == 0u) continue;
+    RsLight l = st.lights[i];
+    vec3 L;
+    float att = 1.0;
+    if (l.position.w != 0.0) {
+      vec3 d = l.position.xyz / l.position.w - eye;
+      float dist = length(d);
+      L = d / max(dist, 1e-20);
+      att = 1.0 / max(l.attenuation.x + l.attenuation.y * dist + l.attenuation.z * dist * dist, 1e-20);
+      if (l.spot.w > -1.5) {
+        float sd = dot(-L, normalize(l.spot.xyz));
+        att *= sd < l.spot.w ? 0.0 : pow(max(sd, 0.0), l.attenuation.w);
+      }
+    } else {
+      L = normalize(l.position.xyz);
+    }
+    float ndl = max(dot(n, L), 0.0);
+    vec3 term = m.ambient.rgb * l.ambient.rgb + ndl * m.diffuse.rgb * l.diffuse.rgb;
+    if (ndl > 0.0) {
+      vec3 h = normalize(L + v);
+      float ndh = max(dot(n, h), 0.0);
+      term += (m.shininess.x > 0.0 ? pow(ndh, m.shininess.x) : 1.0) * m.specular.rgb * l.specular.rgb;
+    }
+    c += att * term;
+  }
+  return vec4(clamp(c, 0.0, 1.0), m.diffuse.a);
+}
+#endif
+
+#ifdef RS_STAGE_GEOMETRY
+in gl_PerVertex {
+  vec4 gl_Position;
+  float gl_ClipDistance[6];
+} gl_in[];
+out gl_PerVertex {
+  vec4 gl_Position;
+  float gl_ClipDistance[6];
+};
+
+// Varyings of a wide line for the fragment stage: x across (pixels from the
+// centre line), y along (pixels from the first end), z length in pixels,
+// w half the width in pixels.
+layout(location = 14) noperspective out vec4 rs_line;
+layout(location = 15) flat out vec2 rs_line_extend;  // x: pixels drawn past each end
+
+// The quad that draws segment a-b (target clip coordinates, ca / cb their
+// clip distances as rsPosition wrote them) width pixels wide, extended by
+// extend pixels past each end plus a round cap, after clipping it against
+// the near plane (never a divide by w <= 0): four corners in strip order,
+// their clip distances (6 each) and their rs_line values. Returns false
+// when nothing of it is in front of the eye.
+bool rsLineQuad(vec4 a, vec4 b, float ca[6], float cb[6], float width, float extend,
+                out vec4 pos[4], out float clip[24], out vec4 line[4]) {
+  float na = ca[4], nb = cb[4];
+  if (na < 0.0 && nb < 0.0) return false;
+  if (na < 0.0 || nb < 0.0) {
+    float t = na / (na - nb);  // where the segment meets the near plane
+    vec4 m = mix(a, b, t);
+    float cm[6];
+    for (int i = 0; i < 6; ++i) cm[i] = mix(ca[i], cb[i], t);
+    cm[4] = 0.0;
+    if (na < 0.0) { a = m; ca = cm; } else { b = m; cb = cm; }
+  }
+  if (a.w <= 0.0 || b.w <= 0.0) return false;
+  vec2 sa = rsToPixels(a), sb = rsToPixels(b);
+  vec2 d = sb - sa;
+  float len = length(d);
+  vec2 dir = len > 1e-4 ? d / len : vec2(1.0, 0.0);
+  vec2 nrm = vec2(-dir.y, dir.x);
+  float h = 0.5 * width + 1.0;  // one pixel more for the anti-aliased sides
+  float cap = h + extend;
+  for (int k = 0; k < 4; ++k) {
+    bool at_b = k >= 2;
+    float side = (k & 1) == 0 ? -1.0 : 1.0;
+    vec2 px = at_b ? sb + dir * cap : sa - dir * cap;
+    px += nrm * (side * h);
+    vec4 e = at_b ? b : a;
+    pos[k] = rsFromPixels(px, e.z, e.w);
+    for (int i = 0; i < 6; ++i) clip[6 * k + i] = at_b ? cb[i] : ca[i];
+    line[k] = vec4(side * h, at_b ? len + cap : -cap, len, 0.5 * width);
+  }
+  return true;
+}
+
+// The GPU's silhouette decision for edge e: its two faces' normals in this
+// view face opposite ways.
+bool rsSilhouetteGpu(uint e) {
+  RsEdge ed = rs_edges[e];
+  if ((ed.info.w & RS_EDGE_TWO_FACES) == 0u) return false;
+  RsVertex v = rs_vertices[ed.info.x];
+  vec3 view = rsViewDir(v.position.xyz, v.info.x);
+  return dot(ed.n0.xyz, view) * dot(ed.n1.xyz, view) < 0.0;
+}
+
+// Whether an edge pass draws edge e: its CPU flags match the filter, or the
+// GPU decides it is a silhouette when asked to.
+bool rsEdgeSelected(uint e) {
+  uint flags = rs_edges[e].info.w;
+  if ((rs_pass.flags & 1u) == 0u) return (flags & rs_pass.edge_filter) != 0u;
+  if ((flags & rs_pass.edge_filter & ~RS_EDGE_SILHOUETTE) != 0u) return true;
+  return (rs_pass.edge_filter & RS_EDGE_SILHOUETTE) != 0u && rsSilhouetteGpu(e);
+}
+#endif
+
+#ifdef RS_STAGE_FRAGMENT
+// Coverage of a wide line's fragment: anti-aliased sides, round ends.
+float rsLineAlpha(vec4 line, vec2 extend) {
+  float along = line.y < -extend.x ? -extend.x - line.y : (line.y > line.z + extend.x ? line.y - line.z - extend.x : 0.0);
+  float dist = length(vec2(line.x, along));
+  return clamp(line.w + 0.5 - dist, 0.0, 1.0);
+}
+
+// Whether the program's own culling (glCullFace / glFrontFace of batch b)
+// removes this fragment, and the style pass's.
+bool rsFrontFacing(uint b) {
+  bool cw = (rs_states[rs_batches[b].info.x].flags.z & RS_STATE_FRONT_CW) != 0u;
+  return gl_FrontFacing != cw;
+}
+bool rsProgramCulled(uint b) {
+  RsState st = rs_states[rs_batches[b].info.x];
+  if ((st.flags.x & RS_ENABLE_CULL_FACE) == 0u) return false;
+  bool front = rsFrontFacing(b);
+  return front ? (st.flags.z & RS_STATE_CULL_FRONT) != 0u : (st.flags.z & RS_STATE_CULL_BACK) != 0u;
+}
+bool rsPassCulled(uint b) {
+  if (rs_pass.cull == 0u) return false;
+  return rsFrontFacing(b) == (rs_pass.cull == 2u);
+}
+#endif
+
+#endif

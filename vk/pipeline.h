@@ -1,0 +1,60 @@
+// A style turned into Vulkan objects: its textures (generated, uploaded),
+// the descriptor set that holds them, and one graphics pipeline per pass,
+// compiled from the pass's GLSL with the style's params and textures
+// declared in a generated preamble (see shaders/restyle.glsl).
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "styles/style.h"
+#include "vk/compiler.h"
+#include "vk/resources.h"
+
+namespace restyle::vk {
+
+// Push constants of every pass (shaders/restyle.glsl: RsPass).
+struct PassPush {
+  uint32_t edge_offset = 0;  // first entry of this pass's list in the edge-list buffer
+  uint32_t flags = 0;        // bit 0: the GPU decides silhouettes
+  uint32_t filter = 0;       // the pass's RS_EDGE_* filter (all bits when all edges)
+  uint32_t repeat = 1;
+  float depth_bias = 0;
+  uint32_t pass = 0;
+  uint32_t cull = 0;         // 0 none, 1 back, 2 front (decided in the fragment shader)
+  uint32_t pad = 0;
+};
+static_assert(sizeof(PassPush) == 32);
+
+struct StyleObjects {
+  VkDevice device = VK_NULL_HANDLE;
+  styles::Style style;
+  std::vector<std::array<float, 4>> params;  // current values, in style.params order
+  std::vector<Image> textures;
+  std::vector<VkSampler> samplers;
+  VkDescriptorSetLayout texture_layout = VK_NULL_HANDLE;
+  VkDescriptorPool pool = VK_NULL_HANDLE;
+  VkDescriptorSet texture_set = VK_NULL_HANDLE;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  std::vector<VkPipeline> pipelines;  // one per pass
+  VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
+  ~StyleObjects();
+};
+
+// Builds everything for style. frame_layout is set 0 (the Frame's buffers).
+// Compile errors come back as "file:line: message" lines in Error::reason.
+Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& context, ShaderCompiler& compiler,
+                                                        const std::vector<std::string>& shader_dirs,
+                                                        VkDescriptorSetLayout frame_layout, const styles::Style& style,
+                                                        VkSampleCountFlagBits samples);
+
+// The preamble a pass's shaders are compiled with.
+std::string passPreamble(const styles::Style& style, const styles::Pass& pass);
+
+// Uploads a generated texture (all levels and layers) and leaves it in
+// SHADER_READ_ONLY_OPTIMAL layout.
+Result<Image> uploadTexture(Context& context, const styles::TextureImage& image);
+
+}  // namespace restyle::vk

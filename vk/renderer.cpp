@@ -1,0 +1,373 @@
+#include "vk/renderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "vk/pipeline.h"
+
+namespace restyle::vk {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+// Set 0 bindings (shaders/restyle.glsl).
+enum Binding : uint32_t {
+  kGlobals = 0, kParams, kVertices, kBatches, kStates, kEdges, kEdgeList, kBindingCount,
+};
+
+// Index and storage sections of one frame, in one host-visible buffer.
+struct Section {
+  VkDeviceSize offset = 0, size = 0;
+};
+
+struct Slot {
+  Buffer buffer;
+  VkFence fence = VK_NULL_HANDLE;
+  VkCommandBuffer cb = VK_NULL_HANDLE;
+  VkDescriptorSet set = VK_NULL_HANDLE;
+};
+
+}  // namespace
+
+struct Renderer::Impl {
+  Context& c;
+  ShaderCompiler& compiler;
+  std::vector<std::string> dirs;
+  VkDescriptorSetLayout frame_layout = VK_NULL_HANDLE;
+  VkDescriptorPool pool = VK_NULL_HANDLE;
+  std::array<Slot, 2> slots;
+  uint32_t next_slot = 0;
+  std::unique_ptr<StyleObjects> style;
+  std::unique_ptr<Target> target;
+  std::vector<uint32_t> edge_lists;     // scratch, reused
+  std::vector<uint32_t> edge_list_at;   // per pass: offset, count pairs
+
+  Impl(Context& context, ShaderCompiler& comp) : c(context), compiler(comp) {}
+  ~Impl() {
+    VkDevice d = c.device();
+    vkDeviceWaitIdle(d);
+    style.reset();
+    target.reset();
+    for (Slot& s : slots) {
+      if (s.fence) vkDestroyFence(d, s.fence, nullptr);
+      if (s.cb) vkFreeCommandBuffers(d, c.commandPool(), 1, &s.cb);
+      s.buffer.reset();
+    }
+    if (pool) vkDestroyDescriptorPool(d, pool, nullptr);
+    if (frame_layout) vkDestroyDescriptorSetLayout(d, frame_layout, nullptr);
+  }
+
+  Status init() {
+    std::array<VkDescriptorSetLayoutBinding, kBindingCount> b{};
+    for (uint32_t i = 0; i < kBindingCount; ++i) {
+      b[i].binding = i;
+      b[i].descriptorCount = 1;
+      b[i].descriptorType = i <= kParams ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      b[i].stageFlags = VK_SHADER_STAGE_ALL_GRAPHICS;
+    }
+    VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    li.bindingCount = kBindingCount;
+    li.pBindings = b.data();
+    RS_VK_TRY(vkCreateDescriptorSetLayout(c.device(), &li, nullptr, &frame_layout));
+    const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2 * uint32_t(slots.size())},
+                                           {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 5 * uint32_t(slots.size())}};
+    VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pi.maxSets = uint32_t(slots.size());
+    pi.poolSizeCount = 2;
+    pi.pPoolSizes = sizes;
+    RS_VK_TRY(vkCreateDescriptorPool(c.device(), &pi, nullptr, &pool));
+    for (Slot& s : slots) {
+      VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+      ai.descriptorPool = pool;
+      ai.descriptorSetCount = 1;
+      ai.pSetLayouts = &frame_layout;
+      RS_VK_TRY(vkAllocateDescriptorSets(c.device(), &ai, &s.set));
+      VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+      fi.flags = VK_FENCE_CREATE_SIGNALED_BIT;
+      RS_VK_TRY(vkCreateFence(c.device(), &fi, nullptr, &s.fence));
+      VkCommandBufferAllocateInfo ci{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+      ci.commandPool = c.commandPool();
+      ci.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+      ci.commandBufferCount = 1;
+      RS_VK_TRY(vkAllocateCommandBuffers(c.device(), &ci, &s.cb));
+    }
+    return Ok{};
+  }
+
+  // Which edges each edge pass draws, into one list.
+  void buildEdgeLists(const scene::GpuBuffers& g) {
+    edge_lists.clear();
+    edge_list_at.assign(2 * style->style.passes.size(), 0);
+    for (size_t p = 0; p < style->style.passes.size(); ++p) {
+      const styles::Pass& pass = style->style.passes[p];
+      if (pass.source != styles::Source::Edges) continue;
+      edge_list_at[2 * p] = uint32_t(edge_lists.size());
+      const uint32_t filter = pass.classify_gpu ? pass.edge_filter & ~uint32_t(RS_EDGE_SILHOUETTE) : pass.edge_filter;
+      const bool gpu_silhouettes = pass.classify_gpu && (pass.edge_filter & RS_EDGE_SILHOUETTE);
+      for (uint32_t e = 0; e < g.edges.size(); ++e) {
+        const uint32_t flags = g.edges[e].info.w;
+        if (pass.all_edges || (flags & filter) || (gpu_silhouettes && (flags & RS_EDGE_TWO_FACES)))
+          edge_lists.push_back(e);
+      }
+      edge_list_at[2 * p + 1] = uint32_t(edge_lists.size()) - edge_list_at[2 * p];
+    }
+  }
+};
+
+Renderer::Renderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Renderer::~Renderer() = default;
+
+Result<std::unique_ptr<Renderer>> Renderer::create(Context& context, ShaderCompiler& compiler,
+                                                   std::vector<std::string> shader_dirs) {
+  auto impl = std::make_unique<Impl>(context, compiler);
+  impl->dirs = std::move(shader_dirs);
+  auto s = impl->init();
+  if (!s) return s.error();
+  return std::unique_ptr<Renderer>(new Renderer(std::move(impl)));
+}
+
+bool Renderer::setStyle(const styles::Style& style, std::string& error) {
+  const VkSampleCountFlagBits samples = impl_->style ? impl_->style->samples : VK_SAMPLE_COUNT_1_BIT;
+  auto so = buildStyleObjects(impl_->c, impl_->compiler, impl_->dirs, impl_->frame_layout, style, samples);
+  if (!so) {
+    error = so.error().result == VK_ERROR_INITIALIZATION_FAILED ? so.error().reason : so.error().str();
+    return false;
+  }
+  vkDeviceWaitIdle(impl_->c.device());
+  impl_->style = std::move(*so);
+  return true;
+}
+
+const styles::Style* Renderer::style() const { return impl_->style ? &impl_->style->style : nullptr; }
+
+bool Renderer::setParam(const std::string& name, const std::array<float, 4>& value) {
+  if (!impl_->style) return false;
+  const auto& params = impl_->style->style.params;
+  for (size_t i = 0; i < params.size(); ++i) {
+    if (params[i].name != name) continue;
+    auto v = value;
+    for (int k = 0; k < 4; ++k) {
+      if (params[i].has_min) v[k] = std::max(v[k], params[i].min[k]);
+      if (params[i].has_max) v[k] = std::min(v[k], params[i].max[k]);
+    }
+    impl_->style->params[i] = v;
+    return true;
+  }
+  return false;
+}
+
+std::array<uint32_t, 2> Renderer::windowSize(const scene::Stream& s) {
+  int32_t w = 0, h = 0;
+  for (const auto& t : s.transforms) {
+    w = std::max(w, t.viewport[0] + t.viewport[2]);
+    h = std::max(h, t.viewport[1] + t.viewport[3]);
+  }
+  if (w <= 0 || h <= 0) return {640, 480};
+  return {uint32_t(std::min(w, 16384)), uint32_t(std::min(h, 16384))};
+}
+
+Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, const scene::GpuBuffers& g,
+                        const RenderSettings& settings, Pixels& pixels, RenderStats* stats) {
+  Impl& m = *impl_;
+  if (!m.style) return Error{VK_ERROR_INITIALIZATION_FAILED, "no style set"};
+  VkDevice d = m.c.device();
+  const auto window = windowSize(stream);
+  const uint32_t width = settings.width ? settings.width : window[0];
+  const uint32_t height = settings.height ? settings.height : window[1];
+  const VkSampleCountFlagBits samples = settings.msaa == 4 ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT;
+  if (settings.msaa != 1 && settings.msaa != 4) return Error{VK_ERROR_FORMAT_NOT_SUPPORTED, "MSAA must be 1 or 4"};
+  if (m.style->samples != samples) {
+    auto so = buildStyleObjects(m.c, m.compiler, m.dirs, m.frame_layout, m.style->style, samples);
+    if (!so) return so.error();
+    vkDeviceWaitIdle(d);
+    (*so)->params = m.style->params;
+    m.style = std::move(*so);
+  }
+  if (!m.target || m.target->width() != width || m.target->height() != height || m.target->msaa() != settings.msaa) {
+    vkDeviceWaitIdle(d);
+    auto t = Target::create(m.c, width, height, settings.msaa);
+    if (!t) return t.error();
+    m.target = std::make_unique<Target>(std::move(*t));
+  }
+  const auto t_upload = Clock::now();
+  Slot& slot = m.slots[m.next_slot];
+  m.next_slot = (m.next_slot + 1) % m.slots.size();
+  RS_VK_TRY(vkWaitForFences(d, 1, &slot.fence, VK_TRUE, UINT64_MAX));
+  m.buildEdgeLists(g);
+
+  // Lay the sections out and grow the slot's buffer when they do not fit.
+  const auto& limits = m.c.properties().limits;
+  const VkDeviceSize align = std::max<VkDeviceSize>(
+      {16, limits.minStorageBufferOffsetAlignment, limits.minUniformBufferOffsetAlignment});
+  VkDeviceSize cursor = 0;
+  auto place = [&](VkDeviceSize bytes) {
+    Section s{cursor, std::max<VkDeviceSize>(bytes, 16)};
+    cursor = (cursor + s.size + align - 1) / align * align;
+    return s;
+  };
+  const size_t param_slots = std::max<size_t>(1, m.style->params.size());
+  const Section globals = place(sizeof(gpu::RsGlobals));
+  const Section params = place(param_slots * 16);
+  const Section vertices = place(g.vertices.size() * sizeof(gpu::RsVertex));
+  const Section batches = place(g.batches.size() * sizeof(gpu::RsBatch));
+  const Section states = place(g.states.size() * sizeof(gpu::RsState));
+  const Section edges = place(g.edges.size() * sizeof(gpu::RsEdge));
+  const Section edge_list = place(m.edge_lists.size() * 4);
+  const Section triangles = place(g.triangles.size() * 4);
+  const Section lines = place(g.lines.size() * 4);
+  const Section points = place(g.points.size() * 4);
+  if (!slot.buffer.handle() || slot.buffer.size() < cursor) {
+    // Grow with headroom so a slowly growing scene does not reallocate every frame.
+    auto b = Buffer::create(m.c, cursor + cursor / 2,
+                            VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
+                            true);
+    if (!b) return b.error();
+    slot.buffer = std::move(*b);
+  }
+  uint8_t* base = static_cast<uint8_t*>(slot.buffer.mapped());
+  auto copy = [&](const Section& s, const void* data, size_t bytes) {
+    if (bytes) std::memcpy(base + s.offset, data, bytes);
+  };
+  gpu::RsGlobals gl{};
+  gl.target = {float(width), float(height), 1.0f / float(width), 1.0f / float(height)};
+  gl.window = {float(window[0]), float(window[1]), 0, 0};
+  gl.light = {0.40f, 0.55f, 0.73f, 0};  // a key light above and to the right, when the program has none
+  for (const auto& st : stream.states) {
+    if (!(st.enables & scene::kEnableLighting) || !st.light_enables) continue;
+    const int i = __builtin_ctz(st.light_enables);
+    const auto& p = st.lights[size_t(i)].position;
+    const float len = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    if (len > 0) gl.light = {p[0] / len, p[1] / len, p[2] / len, 1};
+    break;
+  }
+  gl.time = {float(settings.time), float(settings.frame), 0, 0};
+  copy(globals, &gl, sizeof gl);
+  copy(params, m.style->params.data(), m.style->params.size() * 16);
+  copy(vertices, g.vertices.data(), g.vertices.size() * sizeof(gpu::RsVertex));
+  copy(batches, g.batches.data(), g.batches.size() * sizeof(gpu::RsBatch));
+  copy(states, g.states.data(), g.states.size() * sizeof(gpu::RsState));
+  copy(edges, g.edges.data(), g.edges.size() * sizeof(gpu::RsEdge));
+  copy(edge_list, m.edge_lists.data(), m.edge_lists.size() * 4);
+  copy(triangles, g.triangles.data(), g.triangles.size() * 4);
+  copy(lines, g.lines.data(), g.lines.size() * 4);
+  copy(points, g.points.data(), g.points.size() * 4);
+
+  const Section* bound[kBindingCount] = {&globals, &params, &vertices, &batches, &states, &edges, &edge_list};
+  std::array<VkDescriptorBufferInfo, kBindingCount> bi{};
+  std::array<VkWriteDescriptorSet, kBindingCount> writes{};
+  for (uint32_t i = 0; i < kBindingCount; ++i) {
+    bi[i] = {slot.buffer.handle(), bound[i]->offset, bound[i]->size};
+    writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    writes[i].dstSet = slot.set;
+    writes[i].dstBinding = i;
+    writes[i].descriptorCount = 1;
+    writes[i].descriptorType = i <= kParams ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    writes[i].pBufferInfo = &bi[i];
+  }
+  vkUpdateDescriptorSets(d, kBindingCount, writes.data(), 0, nullptr);
+  if (stats) stats->upload_ms = msSince(t_upload);
+
+  const auto t_draw = Clock::now();
+  RS_VK_TRY(vkResetFences(d, 1, &slot.fence));
+  RS_VK_TRY(vkResetCommandBuffer(slot.cb, 0));
+  VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  RS_VK_TRY(vkBeginCommandBuffer(slot.cb, &begin));
+  VkCommandBuffer cb = slot.cb;
+  const Target& tg = *m.target;
+  const bool msaa = tg.msaa() == 4;
+  transition(cb, tg.color(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+  if (msaa) transition(cb, tg.msaaColor(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+  transition(cb, tg.depth(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL);
+  VkRenderingAttachmentInfo ca{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+  ca.imageView = msaa ? tg.msaaColor().view() : tg.color().view();
+  ca.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+  ca.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  ca.storeOp = msaa ? VK_ATTACHMENT_STORE_OP_DONT_CARE : VK_ATTACHMENT_STORE_OP_STORE;
+  const auto& bg = m.style->style.background;
+  ca.clearValue.color = {{bg[0], bg[1], bg[2], bg[3]}};
+  if (msaa) {
+    ca.resolveMode = VK_RESOLVE_MODE_AVERAGE_BIT;
+    ca.resolveImageView = tg.color().view();
+    ca.resolveImageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+  }
+  VkRenderingAttachmentInfo da{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+  da.imageView = tg.depth().view();
+  da.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+  da.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  da.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  da.clearValue.depthStencil = {1.0f, 0};
+  VkRenderingInfo ri{VK_STRUCTURE_TYPE_RENDERING_INFO};
+  ri.renderArea = {{0, 0}, {width, height}};
+  ri.layerCount = 1;
+  ri.colorAttachmentCount = 1;
+  ri.pColorAttachments = &ca;
+  ri.pDepthAttachment = &da;
+  m.c.cmdBeginRendering(cb, &ri);
+  // GL's window y runs up, Vulkan's down: one flip, here.
+  VkViewport viewport{0, float(height), float(width), -float(height), 0, 1};
+  VkRect2D scissor{{0, 0}, {width, height}};
+  vkCmdSetViewport(cb, 0, 1, &viewport);
+  vkCmdSetScissor(cb, 0, 1, &scissor);
+  const VkDescriptorSet sets[2] = {slot.set, m.style->texture_set};
+  uint64_t edges_drawn = 0;
+  for (size_t p = 0; p < m.style->style.passes.size(); ++p) {
+    const styles::Pass& pass = m.style->style.passes[p];
+    VkPipeline pipeline = m.style->pipelines[p];
+    if (!pipeline) continue;
+    uint32_t count = 0;
+    VkDeviceSize index_offset = 0;
+    switch (pass.source) {
+      case styles::Source::Triangles: count = uint32_t(g.triangles.size()); index_offset = triangles.offset; break;
+      case styles::Source::Lines: count = uint32_t(g.lines.size()); index_offset = lines.offset; break;
+      case styles::Source::Points: count = uint32_t(g.points.size()); index_offset = points.offset; break;
+      case styles::Source::Edges: count = 2 * m.edge_list_at[2 * p + 1]; break;
+      case styles::Source::Fullscreen: count = 3; break;
+    }
+    if (count == 0) continue;
+    vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+    vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.style->layout, 0, 2, sets, 0, nullptr);
+    PassPush push;
+    push.edge_offset = m.edge_list_at[2 * p];
+    push.flags = pass.classify_gpu ? 1u : 0u;
+    push.filter = pass.all_edges ? 0xffffffffu : pass.edge_filter;
+    push.repeat = pass.repeat;
+    push.depth_bias = pass.depth_bias;
+    push.pass = uint32_t(p);
+    push.cull = pass.cull == styles::Cull::Back ? 1u : pass.cull == styles::Cull::Front ? 2u : 0u;
+    vkCmdPushConstants(cb, m.style->layout, VK_SHADER_STAGE_ALL_GRAPHICS, 0, sizeof push, &push);
+    const bool indexed = pass.source == styles::Source::Triangles || pass.source == styles::Source::Lines ||
+                         pass.source == styles::Source::Points;
+    if (indexed) {
+      vkCmdBindIndexBuffer(cb, slot.buffer.handle(), index_offset, VK_INDEX_TYPE_UINT32);
+      vkCmdDrawIndexed(cb, count, pass.repeat, 0, 0, 0);
+    } else {
+      vkCmdDraw(cb, count, pass.repeat, 0, 0);
+    }
+    if (pass.source == styles::Source::Edges) edges_drawn += count / 2;
+  }
+  m.c.cmdEndRendering(cb);
+  transition(cb, tg.color(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+  tg.recordReadback(cb);
+  RS_VK_TRY(vkEndCommandBuffer(cb));
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &cb;
+  RS_VK_TRY(vkQueueSubmit(m.c.queue(), 1, &si, slot.fence));
+  RS_VK_TRY(vkWaitForFences(d, 1, &slot.fence, VK_TRUE, UINT64_MAX));
+  if (stats) {
+    stats->draw_ms = msSince(t_draw);
+    stats->edges_drawn = edges_drawn;
+  }
+  const auto t_read = Clock::now();
+  tg.readPixels(pixels);
+  if (stats) stats->readback_ms = msSince(t_read);
+  (void)frame;
+  return Ok{};
+}
+
+}  // namespace restyle::vk
