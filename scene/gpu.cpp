@@ -97,7 +97,8 @@ void buildGpuBuffers(const Stream& s, const Frame& f, GpuBuffers& out) {
     std::memcpy(g.projection.m, t.projection.data(), sizeof g.projection.m);
     g.viewport = {float(t.viewport[0]), float(t.viewport[1]), float(t.viewport[2]), float(t.viewport[3])};
     g.depth_range = {t.depth_range[0], t.depth_range[1], 0, 0};
-    g.info = {bt.state, object_of_batch[b], uint32_t(bt.primitive), 0};
+    const uint64_t id = f.objects.empty() ? 0 : f.objects[object_of_batch[b]].id;
+    g.info = {bt.state, object_of_batch[b], uint32_t(bt.primitive), uint32_t(id ^ (id >> 32))};
   }
   out.states.resize(s.states.size());
   for (size_t i = 0; i < s.states.size(); ++i) out.states[i] = gpuStateOf(s.states[i]);

@@ -55,7 +55,8 @@ struct RsBatch {
   mat4 projection;
   vec4 viewport;     // x, y, width, height
   vec4 depth_range;  // near, far, 0, 0
-  uvec4 info;        // x: state index, y: object, z: primitive (0 points, 1 lines, 2 triangles), w: 0
+  uvec4 info;        // x: state index, y: object, z: primitive (0 points, 1 lines, 2 triangles),
+                     // w: the object's stable id folded to 32 bits (0 without objects)
 };
 
 // RsState.flags.x bits (as scene::Enable) and RsState.flags.z bits.
