@@ -39,6 +39,23 @@ class ShaderCompiler {
   // false and error holds one "file:line: message" line per problem
   // (absolute file paths, as glslang names the file the error is in,
   // includes too; line as in that file). Thread-safe.
+  //
+  // Details: line 0 means the whole file (unreadable main file, link
+  // errors); an error in the preamble is reported as "<preamble>:LINE:".
+  // Warnings are dropped. result.files is filled on failure too, with the
+  // files read so far (so a caller can watch them and retry). "name"
+  // includes are searched beside the including file, then in include_dirs;
+  // <name> ones in include_dirs only.
+  //
+  // Cache: the key covers the glslang version, the stage and the
+  // preprocessed text (the preamble and every include expanded, comments
+  // gone): editing any file the shader reads recompiles it, editing a comment
+  // does not. Files are <cache_dir>/<32 hex digits>.spv; one that is not a
+  // whole SPIR-V 1.5 module is ignored and rewritten. Beside them, <32 hex>.dep
+  // manifests (one per request: every path probed, with a hash of what was
+  // there) let a repeated request skip preprocessing, so a warm start never
+  // initialises glslang; a manifest that no longer matches the files is
+  // ignored. Nothing is evicted, from memory or disk.
   bool compile(const CompileRequest& request, CompileResult& result, std::string& error);
 
   // The default cache directory: $XDG_CACHE_HOME/restyle/spirv, else
