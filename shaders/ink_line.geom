@@ -15,7 +15,8 @@
 //    hairs), plus jitter_break (when declared, a fraction of jitter) keyed by
 //    the edge itself, which opens small gaps and overlaps between strokes.
 //    Offsets are in screen space (Mohr & Gleicher 2001 §4.1.2) and the same
-//    in every frame for the same edge.
+//    in every frame for the same edge. The per-edge part is at most a sixth
+//    of the edge's screen length, and line_extend at most a quarter of it.
 #include "restyle.glsl"
 #include "line.glsl"
 
@@ -94,6 +95,8 @@ void main() {
     ca[i] = gl_in[0].gl_ClipDistance[i];
     cb[i] = gl_in[1].gl_ClipDistance[i];
   }
+  // The edge's length on screen, before jitter (huge when an end is behind the eye).
+  float len_px = a.w > 0.0 && b.w > 0.0 ? length(rsToPixels(b) - rsToPixels(a)) : 1e6;
 #ifdef jitter
   {
     uint inst = rs_v_instance[0] * 0x85ebca6bu + 0x27d4eb2fu;
@@ -102,21 +105,26 @@ void main() {
     la = rs_vertices[rs_edges[e].info.x].info.z;
     lb = rs_vertices[rs_edges[e].info.y].info.z;
 #endif
-    vec2 ja = inkOffset(rsHash(la * 0x9e3779b9u + inst));
-    vec2 jb = inkOffset(rsHash(lb * 0x9e3779b9u + inst));
-#ifdef jitter_break
-    uint ke = rsHash(e * 0x632be5abu + inst);
-    ja = mix(ja, inkOffset(ke), jitter_break);
-    jb = mix(jb, inkOffset(ke + 1u), jitter_break);
-#endif
     float j = jitter * px_scale;
-    a.xy += ja * j * rs.target.zw * 2.0 * a.w;
-    b.xy += jb * j * rs.target.zw * 2.0 * b.w;
+    vec2 ja = inkOffset(rsHash(la * 0x9e3779b9u + inst)) * j;
+    vec2 jb = inkOffset(rsHash(lb * 0x9e3779b9u + inst)) * j;
+#ifdef jitter_break
+    // The per-edge part, at most a sixth of the edge's length: long edges
+    // break apart, the short edges of a tessellated curve stay joined.
+    uint ke = rsHash(e * 0x632be5abu + inst);
+    float jbrk = min(jitter_break * j, len_px / 6.0);
+    ja = ja * (1.0 - jitter_break) + inkOffset(ke) * jbrk;
+    jb = jb * (1.0 - jitter_break) + inkOffset(ke + 1u) * jbrk;
+#endif
+    a.xy += ja * rs.target.zw * 2.0 * a.w;
+    b.xy += jb * rs.target.zw * 2.0 * b.w;
   }
 #endif
   vec4 pos[4], quad[4];
   float clip[24];
-  float ext = line_extend * px_scale;
+  // Extension past the ends, at most a quarter of the edge's length (no
+  // overshooting hairs along a tessellated curve).
+  float ext = min(line_extend * px_scale, 0.25 * len_px);
   if (!inkLineQuad(a, b, ca, cb, w, ext, pos, clip, quad)) return;
   for (int k = 0; k < 4; ++k) {
     gl_Position = pos[k];
