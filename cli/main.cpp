@@ -194,6 +194,7 @@ nlohmann::json frameJson(const Stream& s, const restyle::scene::Frame& f) {
   return {{"frame", s.frame},
           {"context", s.context},
           {"end", frameEndName(s.end)},
+          {"clear_color", s.cleared ? nlohmann::json(s.clear_color) : nlohmann::json(nullptr)},
           {"batches", st.batches},
           {"vertices", when(kNeedLocations, f.vertices.size())},
           {"locations", when(kNeedLocations, f.locations.size())},
@@ -409,6 +410,10 @@ frames are built in order with one cache, so unchanged geometry is reused.
 --json prints one object {"file", "version", "frames": [...]}; each frame
 has these fields (stable names; a count that was not computed is null):
   frame, context, end        the frame's number, GL context, what ended it
+  clear_color                [r, g, b, a] in [0, 1]: the glClearColor in force
+                             at the frame's first glClear of the colour
+                             buffer; null when the frame was not cleared (and
+                             in format version 1 captures, which lack it)
   batches                    batches in the Stream
   vertices, locations        distinct vertices (location + attributes) and
                              welded locations

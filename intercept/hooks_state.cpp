@@ -156,6 +156,12 @@ RESTYLE_VOID_HOOK(glViewport, (GLint x, GLint y, GLsizei w, GLsizei h), (x, y, w
 RESTYLE_VOID_HOOK(glDepthRange, (GLdouble n, GLdouble f), (n, f), doubles2(ctx, Op::DepthRange, n, f))
 RESTYLE_VOID_HOOK(glDepthRangef, (GLfloat n, GLfloat f), (n, f), doubles2(ctx, Op::DepthRange, n, f))
 
+// Framebuffer clears: the clear colour (GL_COLOR_BUFFER_BIT state) and the
+// frame's first colour clear, which gives the Stream its background.
+RESTYLE_VOID_HOOK(glClearColor, (GLfloat r, GLfloat g, GLfloat b, GLfloat a), (r, g, b, a),
+                  ctx->call(Op::ClearColor, {fbits(r), fbits(g), fbits(b), fbits(a)}))
+RESTYLE_VOID_HOOK(glClear, (GLbitfield mask), (mask), ctx->call(Op::Clear, {mask}))
+
 // Textures.
 RESTYLE_VOID_HOOK(glBindTexture, (GLenum target, GLuint texture), (target, texture),
                   ctx->call(Op::BindTexture, {target, texture}))

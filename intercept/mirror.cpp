@@ -45,6 +45,7 @@ enum : uint32_t {
   GL_CURRENT_BIT = 0x1, GL_POINT_BIT = 0x2, GL_LINE_BIT = 0x4, GL_POLYGON_BIT = 0x8, GL_LIGHTING_BIT = 0x40,
   GL_FOG_BIT = 0x80, GL_DEPTH_BUFFER_BIT = 0x100, GL_VIEWPORT_BIT = 0x800, GL_TRANSFORM_BIT = 0x1000,
   GL_ENABLE_BIT = 0x2000, GL_COLOR_BUFFER_BIT = 0x4000, GL_TEXTURE_BIT = 0x40000,
+  GL_ACCUM_BUFFER_BIT = 0x200, GL_STENCIL_BUFFER_BIT = 0x400,
   GL_CLIENT_VERTEX_ARRAY_BIT = 0x2,
 };
 
@@ -58,6 +59,11 @@ inline double dbl(const uint32_t* a) { double d; std::memcpy(&d, a, 8); return d
 inline void putDouble(double d, uint32_t* out) { std::memcpy(out, &d, 8); }
 
 bool isFace(uint32_t f) { return f == GL_FRONT || f == GL_BACK || f == GL_FRONT_AND_BACK; }
+
+// glClearColor's clamp to [0, 1] (GL 2.1 clamps at specification; later
+// versions clamp when clearing a fixed-point framebuffer). NaN, which GL
+// leaves to the implementation, becomes 0, and -0 becomes +0.
+float clampColor(float c) { return c > 0.0f ? std::min(c, 1.0f) : 0.0f; }
 
 }  // namespace
 
@@ -281,6 +287,18 @@ void Context::execute(Op op, const uint32_t* a, uint32_t n) {
       break;
     case Op::PushAttrib: pushAttrib(a[0]); break;
     case Op::PopAttrib: popAttrib(); break;
+    case Op::ClearColor:
+      for (int i = 0; i < 4; ++i) clear_color_[i] = clampColor(flt(a[i]));
+      break;
+    case Op::Clear:
+      // Other bits are GL_INVALID_VALUE: nothing is cleared.
+      if (a[0] & ~(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT | GL_ACCUM_BUFFER_BIT)) break;
+      // The frame's background: the colour of its first colour clear.
+      if ((a[0] & GL_COLOR_BUFFER_BIT) && !stream_.cleared && recording()) {
+        stream_.clear_color = clear_color_;
+        stream_.cleared = true;
+      }
+      break;
     case Op::ListBase: list_base_ = a[0]; break;
     case Op::CallList: executeList(a[0]); break;
     case Op::CallLists:
@@ -564,7 +582,7 @@ void Context::material(uint32_t face, uint32_t pname, const float* v) {
 
 void Context::pushAttrib(uint32_t mask) {
   if (attrib_stack_.size() >= kMaxAttribDepth) return;  // GL_STACK_OVERFLOW
-  attrib_stack_.push_back({mask, cur_, state_, viewport_, depth_range_, matrix_mode_, active_texture_});
+  attrib_stack_.push_back({mask, cur_, state_, viewport_, depth_range_, matrix_mode_, active_texture_, clear_color_});
 }
 
 void Context::popAttrib() {
@@ -612,6 +630,7 @@ void Context::popAttrib() {
   if (m & GL_COLOR_BUFFER_BIT) {
     st.blend_src = o.blend_src;
     st.blend_dst = o.blend_dst;
+    clear_color_ = s.clear_color;
     enableBits(scene::kEnableBlend | scene::kEnableAlphaTest);
   }
   if (m & GL_LINE_BIT) {
@@ -885,8 +904,11 @@ void Context::endFrame(scene::FrameEnd reason, bool always) {
   const bool empty = stream_.batches.empty() && !frame_dropped_;
   if (empty && swap && ended_by_read_) {
     // The program read the finished image (glReadPixels, ...) and then
-    // swapped: that frame has already been handed on.
+    // swapped: that frame has already been handed on. A clear since the
+    // read is of a buffer the swap leaves undefined: not the next frame's.
     ended_by_read_ = false;
+    stream_.clear_color = {0, 0, 0, 0};
+    stream_.cleared = false;
     return;
   }
   if (empty && !always) return;

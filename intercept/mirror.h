@@ -34,6 +34,7 @@ enum class Op : uint16_t {
   Enable, Disable, Light, LightModel, Material, ColorMaterial, ShadeModel, FrontFace,
   CullFace, PolygonMode, DepthFunc, DepthMask, BlendFunc, LineWidth, PointSize,
   Viewport, DepthRange, BindTexture, ActiveTexture, PushAttrib, PopAttrib,
+  ClearColor, Clear,
   ListBase, CallList, CallLists,
   kCount
 };
@@ -214,6 +215,7 @@ class Context {
   std::array<int32_t, 4> viewport_{0, 0, 0, 0};
   std::array<float, 2> depth_range_{0, 1};
   uint32_t active_texture_ = 0;
+  std::array<float, 4> clear_color_{0, 0, 0, 0};  // glClearColor, clamped; GL's default
   ClientState client_;
 
   struct AttribSnapshot {
@@ -223,6 +225,7 @@ class Context {
     std::array<int32_t, 4> viewport;
     std::array<float, 2> depth_range;
     uint32_t matrix_mode, active_texture;
+    std::array<float, 4> clear_color;
   };
   std::vector<AttribSnapshot> attrib_stack_;
   struct ClientSnapshot {

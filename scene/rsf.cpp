@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <cstring>
 #include <type_traits>
@@ -18,10 +19,14 @@ static_assert(std::is_trivially_copyable_v<RenderState> && sizeof(RenderState) =
 constexpr char kMagic[8] = {'R', 'E', 'S', 'T', 'Y', 'L', 'E', '\x1a'};
 constexpr uint32_t kFrameTag = 0x4D415246;  // "FRAM"
 constexpr size_t kHeaderSize = 16;
-constexpr size_t kFrameHeaderSize = 60;  // tag, frame, context, end, five counts
-constexpr size_t kBatchSize = 52;        // as serializeStream writes a Batch
-static_assert(kFrameHeaderSize == 4 + 8 + 4 + 4 + 5 * 8);
+constexpr size_t kFrameHeaderSizeV1 = 60;  // tag, frame, context, end, five counts
+constexpr size_t kFrameHeaderSize = 80;    // version 2: and the clear colour and flag after end
+constexpr size_t kBatchSize = 52;          // as serializeStream writes a Batch
+static_assert(kFrameHeaderSizeV1 == 4 + 8 + 4 + 4 + 5 * 8);
+static_assert(kFrameHeaderSize == kFrameHeaderSizeV1 + 4 * 4 + 4);
+static_assert(kRsfOldestVersion == 1 && kRsfVersion == 2, "parseFrame and serializeStream know versions 1 and 2");
 static_assert(kBatchSize == 1 + 1 + 6 + 3 * 4 + 2 * 8 + 4 * 4);
+size_t frameHeaderSize(uint32_t version) { return version >= 2 ? kFrameHeaderSize : kFrameHeaderSizeV1; }
 
 template <class T>
 void put(std::vector<uint8_t>& out, const T& v) {
@@ -61,19 +66,24 @@ class Reader {
   size_t n_, at_ = 0;
 };
 
-bool parseFrame(Reader& r, Stream& s, std::string& why) {
-  uint32_t tag = 0, context = 0, end = 0;
+bool parseFrame(Reader& r, uint32_t version, Stream& s, std::string& why) {
+  uint32_t tag = 0, context = 0, end = 0, cleared = 0;
   uint64_t frame = 0, nb = 0, nt = 0, ns = 0, nf = 0, ni = 0;
+  std::array<float, 4> clear_color{0, 0, 0, 0};
   if (!r.get(tag) || tag != kFrameTag) { why = "missing frame tag"; return false; }
-  if (!r.get(frame) || !r.get(context) || !r.get(end) || !r.get(nb) || !r.get(nt) || !r.get(ns) ||
+  if (!r.get(frame) || !r.get(context) || !r.get(end) ||
+      (version >= 2 && (!r.get(clear_color) || !r.get(cleared))) || !r.get(nb) || !r.get(nt) || !r.get(ns) ||
       !r.get(nf) || !r.get(ni)) {
     why = "truncated frame header";
     return false;
   }
   if (end >= kFrameEndCount) { why = "unknown frame end reason " + std::to_string(end); return false; }
+  if (cleared > 1) { why = "bad cleared flag " + std::to_string(cleared); return false; }
   s.frame = frame;
   s.context = context;
   s.end = FrameEnd(end);
+  s.clear_color = clear_color;  // checked by validate()
+  s.cleared = cleared != 0;
   if (nb > r.left() / kBatchSize) { why = "batch count " + std::to_string(nb) + " larger than the file"; return false; }
   s.batches.resize(nb);
   for (Batch& b : s.batches) {
@@ -99,11 +109,15 @@ bool parseFrame(Reader& r, Stream& s, std::string& why) {
 
 }  // namespace
 
-void serializeStream(const Stream& s, std::vector<uint8_t>& out) {
+void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t version) {
   put(out, kFrameTag);
   put(out, uint64_t(s.frame));
   put(out, uint32_t(s.context));
   put(out, uint32_t(s.end));
+  if (version >= 2) {
+    put(out, s.clear_color);
+    put(out, uint32_t(s.cleared ? 1 : 0));
+  }
   put(out, uint64_t(s.batches.size()));
   put(out, uint64_t(s.transforms.size()));
   put(out, uint64_t(s.states.size()));
@@ -135,20 +149,23 @@ bool parseCapture(const uint8_t* data, size_t size, std::vector<Stream>& frames,
     return false;
   }
   if (!r.get(version) || !r.get(count)) { error = "truncated header"; return false; }
-  if (version != kRsfVersion) {
+  if (version < kRsfOldestVersion || version > kRsfVersion) {
     error = "unsupported capture version " + std::to_string(version) + " (this restyle reads " +
-            std::to_string(kRsfVersion) + ")";
+            std::to_string(kRsfOldestVersion) + " to " + std::to_string(kRsfVersion) + ")";
     return false;
   }
   // A frame takes at least its header; refuse counts the file cannot hold
   // before allocating anything.
   static_assert(kHeaderSize == sizeof kMagic + 8);
-  if (count > r.left() / kFrameHeaderSize) { error = "frame count " + std::to_string(count) + " larger than the file"; return false; }
+  if (count > r.left() / frameHeaderSize(version)) {
+    error = "frame count " + std::to_string(count) + " larger than the file";
+    return false;
+  }
   frames.resize(count);
   for (uint32_t i = 0; i < count; ++i) {
     std::string why;
     const size_t at = r.at();
-    if (!parseFrame(r, frames[i], why)) {
+    if (!parseFrame(r, version, frames[i], why)) {
       error = "frame " + std::to_string(i) + " (byte " + std::to_string(at) + "): " + why;
       frames.clear();
       return false;

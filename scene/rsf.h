@@ -2,11 +2,16 @@
 //
 // Layout (little-endian): an 8-byte magic "RESTYLE\x1a", a u32 format version
 // (kRsfVersion), a u32 frame count, then each frame: a u32 tag "FRAM", the
-// stream's frame number (u64), context (u32), end reason (u32), five u64
-// counts (batches, transforms, states, floats, indices) and the arrays. Every
-// count and offset is checked on load against the bytes that remain and
-// against the stream's own arrays (scene::validate), so a damaged or
-// truncated file is refused with a reason and never read out of bounds.
+// stream's frame number (u64), context (u32), end reason (u32), from version
+// 2 the clear colour (4 f32, RGBA) and the cleared flag (u32, 0 or 1), five
+// u64 counts (batches, transforms, states, floats, indices) and the arrays.
+// A version 1 frame header is 60 bytes, a version 2 one 80.
+//
+// The writer writes version 2. The loader reads versions 1 and 2; a version 1
+// frame loads with clear_color zero and cleared false. Every count and offset
+// is checked on load against the bytes that remain and against the stream's
+// own arrays (scene::validate), so a damaged or truncated file is refused
+// with a reason and never read out of bounds.
 #pragma once
 
 #include <cstdint>
@@ -18,10 +23,15 @@
 
 namespace restyle::scene {
 
-constexpr uint32_t kRsfVersion = 1;
+// The version the writer writes; the loader also reads the older ones, from
+// kRsfOldestVersion.
+constexpr uint32_t kRsfVersion = 2;
+constexpr uint32_t kRsfOldestVersion = 1;
 
-// Appends the serialized form of one stream to out.
-void serializeStream(const Stream& s, std::vector<uint8_t>& out);
+// Appends the serialized form of one stream to out, in the frame layout of
+// the given version (kRsfOldestVersion..kRsfVersion; version 1 leaves out the
+// clear colour). Only tests and the fuzzer write old versions.
+void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t version = kRsfVersion);
 
 // Parses a whole capture held in memory. On success fills frames and returns
 // true; on failure returns false with a one-line reason in error and leaves

@@ -25,6 +25,8 @@ void Stream::clear() {
   frame = 0;
   context = 0;
   end = FrameEnd::SwapBuffers;
+  clear_color = {0, 0, 0, 0};
+  cleared = false;
   batches.clear();
   transforms.clear();
   states.clear();
@@ -148,6 +150,9 @@ StreamStats statsOf(const Stream& s) {
 std::string validate(const Stream& s) {
   static constexpr uint32_t kPerPrim[kPrimitiveCount] = {1, 2, 3};
   if (uint32_t(s.end) >= kFrameEndCount) return "bad frame end reason " + std::to_string(uint32_t(s.end));
+  for (float c : s.clear_color)
+    if (!(c >= 0.0f && c <= 1.0f)) return "clear colour component " + std::to_string(c) + " outside [0, 1]";
+  if (!s.cleared && s.clear_color != std::array<float, 4>{0, 0, 0, 0}) return "clear colour set but the frame was not cleared";
   // Indices scanned one by one so far, and how many may be before shared
   // ranges are checked through a RangeMax.
   uint64_t scanned = 0;

@@ -157,6 +157,18 @@ struct Stream {
   uint64_t frame = 0;    // the frame's number in its process, from 0
   uint32_t context = 0;  // which GL context drew it, numbered from 1 in creation order
   FrameEnd end = FrameEnd::SwapBuffers;
+  // The colour the program cleared the frame to: cleared is true when it
+  // called glClear with GL_COLOR_BUFFER_BIT during the frame, and
+  // clear_color is then the glClearColor value (RGBA, clamped to [0, 1] as
+  // GL does for fixed-point framebuffers) in force at the FIRST such clear
+  // of the frame. Programs clear once per frame, before drawing; a later
+  // clear of the same frame (a second colour, a sub-rectangle) is not
+  // followed, nor are glScissor, glColorMask or the draw buffer, which may
+  // limit what a clear touches. When cleared is false the frame's
+  // background is whatever the framebuffer held, and clear_color is zero.
+  // validate() holds both to this: components in [0, 1], zero unless cleared.
+  std::array<float, 4> clear_color{0, 0, 0, 0};
+  bool cleared = false;
   std::vector<Batch> batches;
   std::vector<Transform> transforms;
   std::vector<RenderState> states;

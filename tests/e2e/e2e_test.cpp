@@ -24,7 +24,10 @@
 //   - `restyle info --json` prints {"frames": [...]}, each frame with the
 //     numbers scene::statsOf gives: "batches", "vertices", "primitives"
 //     {points, lines, triangles}, "sources" {immediate, client_array,
-//     buffer_object, display_list} (batch counts) and "distinct_modelviews".
+//     buffer_object, display_list} (batch counts) and "distinct_modelviews",
+//     and "clear_color": the Stream's clear colour, null when not cleared;
+//   - a frame's Stream carries the glClearColor of its first colour clear
+//     (the demo's 0.86 0.89 0.93 1, each context its own).
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -418,6 +421,16 @@ class E2E : public testing::Test {
       }
       ASSERT_TRUE(f["distinct_modelviews"].is_number_integer());
       EXPECT_EQ(f["distinct_modelviews"].get<uint64_t>(), st.distinct_modelviews);
+      ASSERT_TRUE(f.contains("clear_color")) << f.dump();
+      if (!frames[i].cleared) {
+        EXPECT_TRUE(f["clear_color"].is_null()) << f["clear_color"].dump();
+      } else {
+        ASSERT_TRUE(f["clear_color"].is_array() && f["clear_color"].size() == 4) << f["clear_color"].dump();
+        for (size_t k = 0; k < 4; ++k) {
+          ASSERT_TRUE(f["clear_color"][k].is_number()) << f["clear_color"].dump();
+          EXPECT_EQ(float(f["clear_color"][k].get<double>()), frames[i].clear_color[k]) << "clear_color[" << k << "]";
+        }
+      }
     }
   }
 
@@ -754,6 +767,11 @@ TEST_F(E2E, TwoContextsCapture) {
   expectFinishFrames(frames);
   EXPECT_EQ(frames[0].context, 2u) << "ctx2 (created second) ends its frame first";
   EXPECT_EQ(frames[1].context, 1u);
+  // Each context's frame has its own clear colour.
+  EXPECT_TRUE(frames[0].cleared);
+  EXPECT_TRUE(valuesNear(frames[0].clear_color.data(), {0.3f, 0.1f, 0.1f, 1}));
+  EXPECT_TRUE(frames[1].cleared);
+  EXPECT_TRUE(valuesNear(frames[1].clear_color.data(), {0.1f, 0.1f, 0.3f, 1}));
   expectFrame(frames[0], {0, 2, 2, 8, {kImm, kList}}, 0);
   expectFrame(frames[1], {0, 0, 3, 7, {kImm, kList}}, 1);
   expectPixelTransforms(frames[1]);
@@ -946,6 +964,39 @@ TEST_F(GlxE2E, GlxgearsCapture) {
   EXPECT_TRUE(k["frames"][0]["edges"].is_null()) << "not computed: null";
   EXPECT_TRUE(k["frames"][0]["silhouettes"].is_null());
   EXPECT_EQ(k["frames"][0]["locations"], j["frames"][0]["locations"]);
+}
+
+// The demo clears every frame to glClearColor(0.86, 0.89, 0.93, 1), set once
+// before its first frame: each captured Stream carries that colour, and
+// `restyle info --json` prints it.
+TEST_F(E2E, DemoCaptureRecordsItsBackground) {
+  const std::string demo = binPath("restyle-demo");
+  ASSERT_TRUE(fileExists(demo)) << demo << " is not built";
+  const std::string rsf = tmp_.file("demo.rsf");
+  const ProcResult cap = run({cliPath(), "capture", "-o", rsf, "--", demo, "--size", "160x120", "--frames", "2",
+                              "--out", tmp_.file("demo.png")},
+                             env(), kTimeout);
+  ASSERT_TRUE(cap.ok()) << cap.describe() << "\n" << cap.err;
+  std::vector<Stream> frames;
+  std::string error;
+  ASSERT_TRUE(scene::loadCapture(rsf, frames, error)) << error;
+  ASSERT_EQ(frames.size(), 2u);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    EXPECT_TRUE(frames[i].cleared) << "frame " << i;
+    EXPECT_EQ(frames[i].clear_color, (std::array<float, 4>{0.86f, 0.89f, 0.93f, 1.0f})) << "frame " << i;
+  }
+  rsf_ = rsf;
+  checkInfoJson(frames);
+  if (HasFatalFailure()) return;
+  const ProcResult info = run({cliPath(), "info", rsf, "--json"}, env(), kTimeout);
+  ASSERT_TRUE(info.ok()) << info.err;
+  const nlohmann::json j = nlohmann::json::parse(info.out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded());
+  ASSERT_TRUE(j["frames"][1].contains("clear_color"));
+  const nlohmann::json& c = j["frames"][1]["clear_color"];
+  ASSERT_TRUE(c.is_array() && c.size() == 4) << c.dump();
+  const float want[4] = {0.86f, 0.89f, 0.93f, 1.0f};
+  for (size_t k = 0; k < 4; ++k) EXPECT_NEAR(c[k].get<double>(), want[k], 1e-6) << "clear_color[" << k << "]";
 }
 
 // A wrapper between restyle and the program (a shell, timeout) stays inert

@@ -49,8 +49,9 @@ TEST_F(Dispatch, DlsymHandsOutHooksForHookedNamesAndRealPointersOtherwise) {
   EXPECT_EQ(objectOf(dlsym(libgl(), "glXSwapBuffers")), "librestyle.so");
   EXPECT_EQ(objectOf(dlsym(libgl(), "glXGetProcAddressARB")), "librestyle.so");
   // Not hooked: the real pointer, untouched.
-  EXPECT_EQ(objectOf(dlsym(libgl(), "glClear")), "libGL.so.1");
-  EXPECT_EQ(dlsym(libgl(), "glClear"), dlsym(libgl(), "glClear"));
+  EXPECT_EQ(objectOf(dlsym(libgl(), "glFlush")), "libGL.so.1");
+  EXPECT_EQ(dlsym(libgl(), "glFlush"), dlsym(libgl(), "glFlush"));
+  EXPECT_EQ(objectOf(dlsym(libgl(), "glClear")), "librestyle.so");  // hooked: the frame's clear colour
   // A name the fake lacks stays null, though the layer exports one.
   EXPECT_EQ(dlsym(libgl(), "glDrawArrays"), nullptr);
   // Not a GL name: plain dlsym.
@@ -67,7 +68,7 @@ TEST_F(Dispatch, GetProcAddressHandsOutHooksAndPassesUnknownNames) {
   // Not in the registry, or not hooked: exactly what the driver returned.
   const Proc fake_only = gpa(reinterpret_cast<const unsigned char*>("glRestyleFakeOnly"));
   EXPECT_EQ(reinterpret_cast<void*>(fake_only), dlsym(libgl(), "glRestyleFakeOnly"));
-  EXPECT_EQ(objectOf(reinterpret_cast<void*>(gpa(reinterpret_cast<const unsigned char*>("glClear")))), "libGL.so.1");
+  EXPECT_EQ(objectOf(reinterpret_cast<void*>(gpa(reinterpret_cast<const unsigned char*>("glFlush")))), "libGL.so.1");
   EXPECT_EQ(gpa(reinterpret_cast<const unsigned char*>("glNoSuchCommand")), nullptr);
 }
 
@@ -77,12 +78,14 @@ TEST_F(Dispatch, HooksForwardEveryCallOnceWithItsArguments) {
   auto end = reinterpret_cast<void (*)()>(dlsym(libgl(), "glEnd"));
   auto error = reinterpret_cast<unsigned (*)()>(dlsym(libgl(), "glGetError"));
   auto active_arb = reinterpret_cast<void (*)(unsigned)>(dlsym(libgl(), "glActiveTextureARB"));
+  auto clear = reinterpret_cast<void (*)(unsigned)>(dlsym(libgl(), "glClear"));
   begin(4);
   vertex(1.5f, -2, 3);
   end();
   active_arb(0x84C1);
+  clear(0x4100);
   EXPECT_EQ(error(), 0x0502u) << "results pass through unchanged";
-  EXPECT_EQ(fakeLog(), "glBegin 4\nglVertex3f 1.5 -2 3\nglEnd\nglActiveTexture 0x84c1\nglGetError\n");
+  EXPECT_EQ(fakeLog(), "glBegin 4\nglVertex3f 1.5 -2 3\nglEnd\nglActiveTexture 0x84c1\nglClear 0x4100\nglGetError\n");
 }
 
 TEST_F(Dispatch, RtldNextFromTheProgramFindsTheLayerFirst) {

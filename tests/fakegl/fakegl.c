@@ -33,6 +33,7 @@ EXPORT void glColor4ub(unsigned char r, unsigned char g, unsigned char b, unsign
   record("glColor4ub %u %u %u %u", r, g, b, a);
 }
 EXPORT void glClear(unsigned mask) { record("glClear 0x%x", mask); }
+EXPORT void glFlush(void) { record("glFlush"); }
 EXPORT void glActiveTexture(unsigned t) { record("glActiveTexture 0x%x", t); }
 EXPORT void glActiveTextureARB(unsigned t) { record("glActiveTextureARB 0x%x", t); }
 EXPORT void glFinish(void) { record("glFinish"); }
@@ -55,7 +56,7 @@ EXPORT Proc glXGetProcAddressARB(const unsigned char* name) {
   record("glXGetProcAddressARB %s", (const char*)name);
   static const struct { const char* name; Proc fn; } kTable[] = {
       {"glBegin", (Proc)glBegin}, {"glEnd", (Proc)glEnd}, {"glVertex3f", (Proc)glVertex3f},
-      {"glClear", (Proc)glClear}, {"glRestyleFakeOnly", (Proc)glRestyleFakeOnly},
+      {"glClear", (Proc)glClear}, {"glFlush", (Proc)glFlush}, {"glRestyleFakeOnly", (Proc)glRestyleFakeOnly},
       {"glXSwapBuffers", (Proc)glXSwapBuffers}, {"glActiveTextureARB", (Proc)glActiveTextureARB},
   };
   for (size_t i = 0; i < sizeof kTable / sizeof kTable[0]; ++i)

@@ -2,9 +2,9 @@
 //
 // An input that starts with 'R' is a capture file. It must be either refused
 // with a reason, leaving no frames, or accepted as frames that validate, that
-// serialize back to the very bytes that were read (the six pad bytes of each
-// batch aside: the reader ignores them, the writer writes zeros), and that
-// parse again to the same frames.
+// serialize back (in the file's own version) to the very bytes that were read
+// (the six pad bytes of each batch aside: the reader ignores them, the writer
+// writes zeros), and that parse again to the same frames.
 //
 // Any other input describes one Stream field by field (see streamFrom), with
 // references that may be anything. statsOf() and validate() must not read
@@ -13,6 +13,7 @@
 // the loader.
 //
 // Anything else aborts, so the fuzzer and the corpus replay report it.
+#include <array>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -31,24 +32,27 @@ using restyle::scene::Stream;
   std::abort();
 }
 
-constexpr size_t kFileHeader = 16, kFrameHeader = 60, kBatchBytes = 52;
+constexpr size_t kFileHeader = 16, kBatchBytes = 52;
 constexpr size_t kPadAt = 2, kPadBytes = 6;
+// The frame header: 60 bytes in version 1, 80 (with the clear colour) from version 2.
+size_t frameHeader(uint32_t version) { return version >= 2 ? 80 : 60; }
 
-std::vector<uint8_t> serializeCapture(const std::vector<Stream>& frames) {
+std::vector<uint8_t> serializeCapture(const std::vector<Stream>& frames,
+                                      uint32_t version = restyle::scene::kRsfVersion) {
   uint8_t header[kFileHeader] = {'R', 'E', 'S', 'T', 'Y', 'L', 'E', 0x1a};
-  const uint32_t version = restyle::scene::kRsfVersion, count = uint32_t(frames.size());
+  const uint32_t count = uint32_t(frames.size());
   std::memcpy(header + 8, &version, 4);
   std::memcpy(header + 12, &count, 4);
   std::vector<uint8_t> out(header, header + kFileHeader);
-  for (const Stream& s : frames) serializeStream(s, out);
+  for (const Stream& s : frames) serializeStream(s, out, version);
   return out;
 }
 
 // Zeroes the pad bytes of every batch of a serialized capture of frames.
-void zeroPads(std::vector<uint8_t>& bytes, const std::vector<Stream>& frames) {
+void zeroPads(std::vector<uint8_t>& bytes, const std::vector<Stream>& frames, uint32_t version) {
   size_t at = kFileHeader;
   for (const Stream& s : frames) {
-    at += kFrameHeader;
+    at += frameHeader(version);
     for (size_t b = 0; b < s.batches.size(); ++b, at += kBatchBytes) {
       if (at + kBatchBytes > bytes.size()) fail("batch table runs past the input");
       std::memset(bytes.data() + at + kPadAt, 0, kPadBytes);
@@ -161,6 +165,10 @@ Stream streamFrom(const uint8_t* data, size_t size) {
     const uint32_t at = in.get<uint32_t>() % kBigIndices;
     s.indices[at] = in.get<uint32_t>();
   }
+  // Last, so that older inputs keep their meaning: the clear colour and
+  // flag (zero, as before, once the input runs out).
+  for (float& c : s.clear_color) c = in.get<float>();
+  s.cleared = in.get<uint8_t>() & 1;
   return s;
 }
 
@@ -200,11 +208,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     checkStats(s);
     touchRanges(s);
   }
+  uint32_t version = 0;
+  std::memcpy(&version, data + 8, 4);  // accepted, so the header is there
+  if (version < restyle::scene::kRsfOldestVersion || version > restyle::scene::kRsfVersion)
+    fail("accepted an unsupported version", std::to_string(version));
+  if (version < 2)
+    for (const Stream& s : frames)
+      if (s.cleared || s.clear_color != std::array<float, 4>{0, 0, 0, 0}) fail("a version 1 frame has a clear colour");
 
   // The writer gives back the bytes that were read.
-  std::vector<uint8_t> again = serializeCapture(frames);
+  std::vector<uint8_t> again = serializeCapture(frames, version);
   std::vector<uint8_t> input(data, data + size);
-  zeroPads(input, frames);
+  zeroPads(input, frames, version);
   if (again != input) fail("serializing the parsed frames does not give the input back");
 
   // And those bytes parse to the same frames.
@@ -212,6 +227,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!restyle::scene::parseCapture(again.data(), again.size(), reparsed, error))
     fail("the re-serialized capture is refused", error);
   if (reparsed.size() != frames.size()) fail("re-parse gives a different frame count");
-  if (serializeCapture(reparsed) != again) fail("re-parse does not round-trip");
+  if (serializeCapture(reparsed, version) != again) fail("re-parse does not round-trip");
   return 0;
 }

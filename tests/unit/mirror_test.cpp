@@ -463,3 +463,205 @@ TEST_F(MirrorTest, FramesOverTheCapAreDropped) {
   const rs::Stream& s = frame();
   EXPECT_EQ(s.batches.size(), 1u);
 }
+
+// --- the clear colour -----------------------------------------------------
+
+namespace {
+enum : uint32_t { kColorBufferBit = 0x4000, kDepthBufferBit = 0x100, kStencilBufferBit = 0x400 };
+using Rgba = std::array<float, 4>;
+}  // namespace
+
+class ClearTest : public MirrorTest {
+ protected:
+  void clearColor(float r, float g, float b, float a) { ctx->call(Op::ClearColor, {u(r), u(g), u(b), u(a)}); }
+  void clear(uint32_t mask) { ctx->call(Op::Clear, {mask}); }
+};
+
+TEST_F(ClearTest, ClearColorThenClearRecordsTheColour) {
+  const rs::Stream& before = frame();
+  EXPECT_FALSE(before.cleared);
+  EXPECT_EQ(before.clear_color, (Rgba{0, 0, 0, 0}));
+
+  clearColor(0.86f, 0.89f, 0.93f, 1);
+  clear(kColorBufferBit | kDepthBufferBit);
+  triangle();
+  const rs::Stream s = frame();
+  EXPECT_TRUE(s.cleared);
+  EXPECT_EQ(s.clear_color, (Rgba{0.86f, 0.89f, 0.93f, 1}));
+
+  // The next frame starts uncleared; the colour stays the context's state.
+  triangle();
+  const rs::Stream s2 = frame();
+  EXPECT_FALSE(s2.cleared);
+  EXPECT_EQ(s2.clear_color, (Rgba{0, 0, 0, 0}));
+  clear(kColorBufferBit);
+  const rs::Stream& s3 = frame();
+  EXPECT_TRUE(s3.cleared);
+  EXPECT_EQ(s3.clear_color, (Rgba{0.86f, 0.89f, 0.93f, 1}));
+}
+
+TEST_F(ClearTest, DefaultColourIsTransparentBlack) {
+  clear(kColorBufferBit);
+  const rs::Stream& s = frame();
+  EXPECT_TRUE(s.cleared);
+  EXPECT_EQ(s.clear_color, (Rgba{0, 0, 0, 0}));
+}
+
+TEST_F(ClearTest, OnlyTheFirstColourClearOfTheFrameCounts) {
+  clearColor(0.25f, 0.5f, 0.75f, 1);
+  clear(kColorBufferBit);
+  triangle();
+  clearColor(1, 0, 0, 1);
+  clear(kColorBufferBit | kDepthBufferBit);
+  triangle(2);
+  const rs::Stream s = frame();
+  EXPECT_TRUE(s.cleared);
+  EXPECT_EQ(s.clear_color, (Rgba{0.25f, 0.5f, 0.75f, 1}));
+  clear(kColorBufferBit);
+  EXPECT_EQ(frame().clear_color, (Rgba{1, 0, 0, 1}));
+}
+
+TEST_F(ClearTest, ClearsWithoutTheColourBufferOrInvalidDoNotCount) {
+  clearColor(0.5f, 0.5f, 0.5f, 1);
+  clear(kDepthBufferBit | kStencilBufferBit);
+  clear(kColorBufferBit | 0x1);  // an invalid bit: GL_INVALID_VALUE, nothing cleared
+  ctx->call(Op::Begin, {kTriangles});
+  clear(kColorBufferBit);  // inside glBegin/glEnd: GL_INVALID_OPERATION
+  clearColor(1, 1, 1, 1);  // likewise
+  ctx->call(Op::End, {});
+  EXPECT_FALSE(frame().cleared);
+  clear(kColorBufferBit);
+  const rs::Stream& s = frame();
+  EXPECT_TRUE(s.cleared);
+  EXPECT_EQ(s.clear_color, (Rgba{0.5f, 0.5f, 0.5f, 1}));
+}
+
+TEST_F(ClearTest, ColourIsClampedToZeroOne) {
+  clearColor(-1, 2, 0.5f, std::nanf(""));
+  clear(kColorBufferBit);
+  const rs::Stream& s = frame();
+  EXPECT_EQ(s.clear_color, (Rgba{0, 1, 0.5f, 0}));
+  EXPECT_FALSE(std::signbit(s.clear_color[0]));
+  clearColor(-0.0f, 1e30f, -1e-30f, 1);
+  clear(kColorBufferBit);
+  const rs::Stream& t = frame();
+  EXPECT_EQ(t.clear_color, (Rgba{0, 1, 0, 1}));
+  EXPECT_FALSE(std::signbit(t.clear_color[0]));
+}
+
+TEST_F(ClearTest, ClearColorAndClearInDisplayListsReplayAtCallList) {
+  ctx->newList(4, kCompile);
+  clearColor(0.1f, 0.2f, 0.3f, 1);
+  clear(kColorBufferBit | kDepthBufferBit);
+  ctx->endList();
+  ctx->newList(5, kCompile);
+  clearColor(0.9f, 0.8f, 0.7f, 0.5f);  // only the colour
+  ctx->endList();
+  clear(kColorBufferBit);
+  const rs::Stream& compiled = frame();
+  EXPECT_TRUE(compiled.cleared);
+  EXPECT_EQ(compiled.clear_color, (Rgba{0, 0, 0, 0})) << "GL_COMPILE changes no state";
+
+  ctx->call(Op::CallList, {4});
+  triangle();
+  const rs::Stream s = frame();
+  EXPECT_TRUE(s.cleared);
+  EXPECT_EQ(s.clear_color, (Rgba{0.1f, 0.2f, 0.3f, 1}));
+
+  ctx->call(Op::CallList, {5});
+  clear(kColorBufferBit);
+  EXPECT_EQ(frame().clear_color, (Rgba{0.9f, 0.8f, 0.7f, 0.5f}));
+
+  // GL_COMPILE_AND_EXECUTE clears now, and again when called.
+  ctx->newList(6, kCompileAndExecute);
+  clearColor(0, 1, 0, 1);
+  clear(kColorBufferBit);
+  ctx->endList();
+  const rs::Stream s6 = frame();
+  EXPECT_TRUE(s6.cleared);
+  EXPECT_EQ(s6.clear_color, (Rgba{0, 1, 0, 1}));
+  clearColor(1, 1, 1, 1);
+  ctx->call(Op::CallList, {6});
+  EXPECT_EQ(frame().clear_color, (Rgba{0, 1, 0, 1}));
+}
+
+TEST_F(ClearTest, PopAttribRestoresTheColourWithTheColorBufferBit) {
+  clearColor(0.25f, 0.25f, 0.25f, 1);
+  ctx->call(Op::PushAttrib, {kColorBufferBit});
+  clearColor(1, 0, 0, 1);
+  ctx->call(Op::PopAttrib, {});
+  clear(kColorBufferBit);
+  EXPECT_EQ(frame().clear_color, (Rgba{0.25f, 0.25f, 0.25f, 1}));
+
+  ctx->call(Op::PushAttrib, {kEnableBit | kLightingBit});  // not the colour buffer group
+  clearColor(0, 0, 1, 1);
+  ctx->call(Op::PopAttrib, {});
+  clear(kColorBufferBit);
+  EXPECT_EQ(frame().clear_color, (Rgba{0, 0, 1, 1}));
+
+  // Inside a display list too.
+  ctx->newList(8, kCompile);
+  ctx->call(Op::PushAttrib, {kColorBufferBit});
+  clearColor(0, 1, 1, 1);
+  clear(kColorBufferBit);
+  ctx->call(Op::PopAttrib, {});
+  ctx->endList();
+  ctx->call(Op::CallList, {8});
+  EXPECT_EQ(frame().clear_color, (Rgba{0, 1, 1, 1}));
+  clear(kColorBufferBit);
+  EXPECT_EQ(frame().clear_color, (Rgba{0, 0, 1, 1})) << "the list's colour was popped";
+}
+
+TEST_F(ClearTest, ColourIsPerContext) {
+  auto other = std::make_unique<ri::Context>(2, ctx->share(), ri::Context::Api::OSMesa);
+  other->initDrawable(0, 0, 64, 48, true);
+  clearColor(0.1f, 0.1f, 0.3f, 1);
+  other->call(Op::ClearColor, {u(0.3f), u(0.1f), u(0.1f), u(1)});
+  other->call(Op::Clear, {kColorBufferBit});
+  clear(kColorBufferBit);
+  other->endFrame(rs::FrameEnd::Finish, true);
+  const rs::Stream& s = frame();
+  ASSERT_EQ(ri::fakeFrames().size(), 2u);
+  EXPECT_EQ(ri::fakeFrames()[0].context, 2u);
+  EXPECT_EQ(ri::fakeFrames()[0].clear_color, (Rgba{0.3f, 0.1f, 0.1f, 1}));
+  EXPECT_EQ(s.context, 1u);
+  EXPECT_EQ(s.clear_color, (Rgba{0.1f, 0.1f, 0.3f, 1}));
+}
+
+TEST_F(ClearTest, AClearBetweenAReadAndTheSwapIsNotTheNextFrames) {
+  clearColor(0.5f, 0, 0, 1);
+  clear(kColorBufferBit);
+  triangle();
+  ctx->endFrame(rs::FrameEnd::ReadPixels, false);  // the frame, read back
+  ASSERT_EQ(ri::fakeFrames().size(), 1u);
+  EXPECT_TRUE(ri::fakeFrames()[0].cleared);
+  clear(kColorBufferBit);
+  ctx->endFrame(rs::FrameEnd::SwapBuffers, true);  // no empty frame after the read
+  EXPECT_EQ(ri::fakeFrames().size(), 1u);
+  triangle();
+  EXPECT_FALSE(frame().cleared);
+}
+
+TEST_F(ClearTest, AnEmptyFrameThatDoesNotEndKeepsItsClear) {
+  // glFinish (or a read) with nothing drawn does not end the frame.
+  clearColor(0, 0.5f, 0, 1);
+  clear(kColorBufferBit);
+  ctx->endFrame(rs::FrameEnd::Finish, false);
+  EXPECT_TRUE(ri::fakeFrames().empty());
+  clearColor(1, 1, 1, 1);
+  triangle();
+  const rs::Stream& s = frame();
+  EXPECT_TRUE(s.cleared);
+  EXPECT_EQ(s.clear_color, (Rgba{0, 0.5f, 0, 1}));
+}
+
+TEST_F(ClearTest, NothingRecordedWhileNotRecording) {
+  ri::g_fake_recording = false;
+  clearColor(0.5f, 0.5f, 0.5f, 1);  // state is still followed
+  clear(kColorBufferBit);
+  ri::g_fake_recording = true;
+  triangle();
+  EXPECT_FALSE(frame().cleared);
+  clear(kColorBufferBit);
+  EXPECT_EQ(frame().clear_color, (Rgba{0.5f, 0.5f, 0.5f, 1}));
+}

@@ -1,6 +1,6 @@
 // Tests of the .rsf capture format (scene/rsf.h): exact round trips of
-// hand-built Streams, refusal of damaged or truncated files, and the
-// writer's atomic rename.
+// hand-built Streams, refusal of damaged or truncated files, version 1 files
+// (no clear colour) still read, and the writer's atomic rename.
 #include "scene/rsf.h"
 
 #include <gtest/gtest.h>
@@ -51,14 +51,21 @@ namespace fs = std::filesystem;
 
 // Sizes of the pieces of the file, as rsf.h describes the layout.
 constexpr size_t kFileHeader = 16;    // magic, version, frame count
-constexpr size_t kFrameHeader = 60;   // tag, frame, context, end, 5 counts
+constexpr size_t kFrameHeader = 80;   // tag, frame, context, end, clear colour (4 f32), cleared, 5 counts
+constexpr size_t kFrameHeaderV1 = 60; // tag, frame, context, end, 5 counts
 constexpr size_t kBatchBytes = 52;    // prim, kind, pad[6], 3 u32, 2 u64, 4 u32
 constexpr size_t kTransformBytes = sizeof(Transform);
 constexpr size_t kStateBytes = sizeof(RenderState);
+// Offsets inside a frame header.
+constexpr size_t kFEnd = 16, kFClearColor = 20, kFCleared = 36;
+constexpr size_t kFCounts = 40, kFCountsV1 = 20;  // batches, transforms, states, floats, indices (u64 each)
 
-size_t frameBytes(const Stream& s) {
-  return kFrameHeader + kBatchBytes * s.batches.size() + kTransformBytes * s.transforms.size() +
-         kStateBytes * s.states.size() + 4 * s.data.size() + 4 * s.indices.size();
+static_assert(kRsfVersion == 2, "these tests describe version 2 as the one written");
+
+size_t frameBytes(const Stream& s, uint32_t version = kRsfVersion) {
+  return (version >= 2 ? kFrameHeader : kFrameHeaderV1) + kBatchBytes * s.batches.size() +
+         kTransformBytes * s.transforms.size() + kStateBytes * s.states.size() + 4 * s.data.size() +
+         4 * s.indices.size();
 }
 
 // ---------------------------------------------------------------------------
@@ -121,6 +128,8 @@ Stream sampleStream() {
   s.frame = 41;
   s.context = 2;
   s.end = FrameEnd::ReadPixels;
+  s.clear_color = {0.86f, 0.89f, 0.93f, 1.0f};  // the demo's background
+  s.cleared = true;
   s.transforms = {transform0(), transform1()};
   s.states = {RenderState{}, state1()};
 
@@ -196,12 +205,30 @@ Stream emptyStream() {
 
 std::vector<Stream> sampleFrames() { return {sampleStream(), emptyStream()}; }
 
-std::vector<uint8_t> captureBytes(const std::vector<Stream>& frames) {
-  uint8_t header[kFileHeader] = {'R', 'E', 'S', 'T', 'Y', 'L', 'E', 0x1a, 1, 0, 0, 0};
+std::vector<uint8_t> captureBytes(const std::vector<Stream>& frames, uint32_t version = kRsfVersion) {
+  uint8_t header[kFileHeader] = {'R', 'E', 'S', 'T', 'Y', 'L', 'E', 0x1a};
   const uint32_t n = uint32_t(frames.size());
+  std::memcpy(header + 8, &version, 4);
   std::memcpy(header + 12, &n, 4);
   std::vector<uint8_t> out(header, header + kFileHeader);
-  for (const Stream& s : frames) serializeStream(s, out);
+  for (const Stream& s : frames) serializeStream(s, out, version);
+  return out;
+}
+
+// A version 1 file made by hand from a version 2 one: the version field set
+// to 1 and each frame header's clear colour and flag (20 bytes) cut out. Does
+// not use the writer's version 1 mode, so it checks it.
+std::vector<uint8_t> asVersion1(const std::vector<uint8_t>& v2, const std::vector<Stream>& frames) {
+  std::vector<uint8_t> out(v2.begin(), v2.begin() + kFileHeader);
+  const uint32_t one = 1;
+  std::memcpy(out.data() + 8, &one, 4);
+  size_t at = kFileHeader;
+  for (const Stream& s : frames) {
+    out.insert(out.end(), v2.begin() + at, v2.begin() + at + kFClearColor);
+    out.insert(out.end(), v2.begin() + at + kFCounts, v2.begin() + at + frameBytes(s));
+    at += frameBytes(s);
+  }
+  EXPECT_EQ(at, v2.size());
   return out;
 }
 
@@ -246,6 +273,8 @@ void expectSameStream(const Stream& want, const Stream& got) {
   EXPECT_EQ(got.frame, want.frame);
   EXPECT_EQ(got.context, want.context);
   EXPECT_EQ(got.end, want.end);
+  EXPECT_EQ(got.cleared, want.cleared);
+  expectSameBits({want.clear_color.begin(), want.clear_color.end()}, {got.clear_color.begin(), got.clear_color.end()});
   ASSERT_EQ(got.batches.size(), want.batches.size());
   for (size_t i = 0; i < want.batches.size(); ++i) {
     SCOPED_TRACE("batch " + std::to_string(i));
@@ -341,12 +370,20 @@ TEST_F(RsfFile, FileLayout) {
   EXPECT_EQ(std::memcmp(bytes.data() + kFrame0, "FRAM", 4), 0);
   EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + 4), 41u);
   EXPECT_EQ(peek<uint32_t>(bytes, kFrame0 + 12), 2u);
-  EXPECT_EQ(peek<uint32_t>(bytes, kFrame0 + 16), uint32_t(FrameEnd::ReadPixels));
-  EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + 20), 3u);   // batches
-  EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + 28), 2u);   // transforms
-  EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + 36), 2u);   // states
-  EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + 44), 72u);  // floats
-  EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + 52), 12u);  // indices
+  EXPECT_EQ(peek<uint32_t>(bytes, kFrame0 + kFEnd), uint32_t(FrameEnd::ReadPixels));
+  EXPECT_EQ(peek<float>(bytes, kFrame0 + kFClearColor), 0.86f);
+  EXPECT_EQ(peek<float>(bytes, kFrame0 + kFClearColor + 4), 0.89f);
+  EXPECT_EQ(peek<float>(bytes, kFrame0 + kFClearColor + 8), 0.93f);
+  EXPECT_EQ(peek<float>(bytes, kFrame0 + kFClearColor + 12), 1.0f);
+  EXPECT_EQ(peek<uint32_t>(bytes, kFrame0 + kFCleared), 1u);
+  EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + kFCounts), 3u);        // batches
+  EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + kFCounts + 8), 2u);    // transforms
+  EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + kFCounts + 16), 2u);   // states
+  EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + kFCounts + 24), 72u);  // floats
+  EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + kFCounts + 32), 12u);  // indices
+  const size_t frame1 = kFileHeader + frameBytes(frames[0]);
+  for (size_t i = 0; i < 4; ++i) EXPECT_EQ(peek<float>(bytes, frame1 + kFClearColor + 4 * i), 0.0f);
+  EXPECT_EQ(peek<uint32_t>(bytes, frame1 + kFCleared), 0u);  // the empty frame was not cleared
   EXPECT_EQ(bytes[batchField(1, kBPrim)], uint8_t(Primitive::Lines));
   EXPECT_EQ(bytes[batchField(1, kBKind)], uint8_t(SourceKind::BufferObject));
   for (size_t i = 2; i < 8; ++i) EXPECT_EQ(bytes[batchField(1, i)], 0) << "pad byte " << i;
@@ -499,9 +536,9 @@ TEST(RsfRefuse, BadMagic) {
 
 TEST(RsfRefuse, WrongVersion) {
   std::vector<uint8_t> bytes = captureBytes(sampleFrames());
-  for (uint32_t v : {0u, 2u, 0x01000000u, 0xffffffffu}) {
+  for (uint32_t v : {0u, 3u, 0x01000000u, 0xffffffffu}) {
     poke(bytes, 8, v);
-    expectRefused(bytes, "unsupported capture version " + std::to_string(v));
+    EXPECT_EQ(refusal(bytes), "unsupported capture version " + std::to_string(v) + " (this restyle reads 1 to 2)");
   }
 }
 
@@ -537,11 +574,11 @@ TEST_F(HugeCounts, ArrayCounts) {
   const uint64_t counts[] = {1ull << 20, 1ull << 32, 1ull << 40, 1ull << 62, ~0ull, ~0ull / 4};
   for (uint64_t n : counts) {
     SCOPED_TRACE("count " + std::to_string(n));
-    expectRefused(withCount(kFrame0 + 20, n), "batch count " + std::to_string(n) + " larger than the file");
-    expectRefused(withCount(kFrame0 + 28, n), "transform count larger than the file");
-    expectRefused(withCount(kFrame0 + 36, n), "state count larger than the file");
-    expectRefused(withCount(kFrame0 + 44, n), "vertex data larger than the file");
-    expectRefused(withCount(kFrame0 + 52, n), "index count larger than the file");
+    expectRefused(withCount(kFrame0 + kFCounts, n), "batch count " + std::to_string(n) + " larger than the file");
+    expectRefused(withCount(kFrame0 + kFCounts + 8, n), "transform count larger than the file");
+    expectRefused(withCount(kFrame0 + kFCounts + 16, n), "state count larger than the file");
+    expectRefused(withCount(kFrame0 + kFCounts + 24, n), "vertex data larger than the file");
+    expectRefused(withCount(kFrame0 + kFCounts + 32, n), "index count larger than the file");
   }
 }
 
@@ -609,10 +646,10 @@ TEST(RsfRefuse, FlippedBatchFields) {
   expectRefused(flipped(batchField(0, kBPrim), 0x04), "unknown primitive kind 6");
   expectRefused(flipped(batchField(1, kBKind), 0x04), "unknown source kind 6");
   expectRefused(flipped(kFrame0, 0x01), "missing frame tag");
-  expectRefused(flipped(kFrame0 + 16, 0x08), "unknown frame end reason 9");
+  expectRefused(flipped(kFrame0 + kFEnd, 0x08), "unknown frame end reason 9");
   // The reason names the frame and where it starts.
   const size_t frame1 = kFileHeader + frameBytes(sampleStream());
-  const std::string why = refusal(flipped(frame1 + 16, 0x40));  // Exit (5) -> 69
+  const std::string why = refusal(flipped(frame1 + kFEnd, 0x40));  // Exit (5) -> 69
   EXPECT_EQ(why, "frame 1 (byte " + std::to_string(frame1) + "): unknown frame end reason 69");
 }
 
@@ -636,6 +673,177 @@ TEST(RsfRefuse, EveryFlippedByteIsSafe) {
       }
     }
   }
+}
+
+// ---------------------------------------------------------------------------
+// The clear colour (version 2)
+
+TEST(RsfClearColor, RoundTripsBitExactly) {
+  Stream a = emptyStream(), b = emptyStream(), c = sampleStream();
+  a.cleared = true;  // cleared to GL's default colour
+  b.cleared = true;
+  b.clear_color = {1.0f, 0.0f, 1.17549435e-38f, 0.999999940f};  // 1, 0, the smallest normal float, the float below 1
+  c.clear_color = {0.1f, 0.2f, 0.3f, 0.4f};
+  const std::vector<Stream> frames = {a, b, c, emptyStream()};
+  for (const Stream& s : frames) ASSERT_EQ(validate(s), "");
+  const std::vector<uint8_t> bytes = captureBytes(frames);
+  std::vector<Stream> got;
+  std::string error;
+  ASSERT_TRUE(parseCapture(bytes.data(), bytes.size(), got, error)) << error;
+  ASSERT_EQ(got.size(), frames.size());
+  for (size_t i = 0; i < frames.size(); ++i) {
+    SCOPED_TRACE("frame " + std::to_string(i));
+    expectSameStream(frames[i], got[i]);
+  }
+  EXPECT_TRUE(got[0].cleared);
+  EXPECT_EQ(got[0].clear_color, (std::array<float, 4>{0, 0, 0, 0}));
+  EXPECT_FALSE(got[3].cleared);
+  EXPECT_EQ(captureBytes(got), bytes);
+}
+
+TEST(RsfClearColor, ClearResetsIt) {
+  Stream s = sampleStream();
+  s.clear();
+  EXPECT_FALSE(s.cleared);
+  EXPECT_EQ(s.clear_color, (std::array<float, 4>{0, 0, 0, 0}));
+}
+
+TEST(RsfClearColor, ValidateHoldsItToZeroOneAndZeroUnlessCleared) {
+  Stream s = emptyStream();
+  s.cleared = true;
+  for (float bad : {-0.25f, 1.0001f, std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()})
+    for (int i = 0; i < 4; ++i) {
+      Stream t = s;
+      t.clear_color[i] = bad;
+      EXPECT_NE(validate(t).find("clear colour component"), std::string::npos) << bad << " at " << i;
+    }
+  s.clear_color = {-0.0f, 0, 0, 0};  // -0 is in range
+  EXPECT_EQ(validate(s), "");
+  s.cleared = false;
+  s.clear_color = {0, 0, 0.5f, 0};
+  EXPECT_EQ(validate(s), "clear colour set but the frame was not cleared");
+}
+
+TEST(RsfRefuse, BadClearColorOrFlag) {
+  const std::vector<uint8_t> good = captureBytes(sampleFrames());
+  const size_t frame1 = kFileHeader + frameBytes(sampleStream());
+  std::vector<uint8_t> b = good;
+  poke(b, kFrame0 + kFClearColor + 4, 1.5f);
+  expectRefused(b, "frame 0 (byte 16): clear colour component 1.5");
+  b = good;
+  poke(b, kFrame0 + kFClearColor + 12, std::numeric_limits<float>::quiet_NaN());
+  expectRefused(b, "clear colour component nan outside [0, 1]");
+  b = good;
+  poke(b, kFrame0 + kFClearColor, -1.0f);
+  expectRefused(b, "outside [0, 1]");
+  for (uint32_t flag : {2u, 0x100u, 0xffffffffu}) {
+    b = good;
+    poke(b, frame1 + kFCleared, flag);
+    expectRefused(b, "frame 1 (byte " + std::to_string(frame1) + "): bad cleared flag " + std::to_string(flag));
+  }
+  b = good;
+  poke(b, kFrame0 + kFCleared, 0u);  // a colour on a frame not cleared
+  expectRefused(b, "clear colour set but the frame was not cleared");
+  b = good;
+  poke(b, frame1 + kFCleared, 1u);  // the empty frame cleared to (0, 0, 0, 0): fine
+  std::vector<Stream> got;
+  std::string error;
+  ASSERT_TRUE(parseCapture(b.data(), b.size(), got, error)) << error;
+  EXPECT_TRUE(got[1].cleared);
+}
+
+// ---------------------------------------------------------------------------
+// Version 1 files: no clear colour in the frame header.
+
+TEST(RsfVersion1, LoadsWithNoClearColor) {
+  const std::vector<Stream> frames = sampleFrames();
+  const std::vector<uint8_t> v1 = asVersion1(captureBytes(frames), frames);
+  ASSERT_EQ(v1.size(), kFileHeader + frameBytes(frames[0], 1) + frameBytes(frames[1], 1));
+  EXPECT_EQ(peek<uint32_t>(v1, 8), 1u);
+  EXPECT_EQ(peek<uint64_t>(v1, kFrame0 + kFCountsV1), 3u);  // batches right after the end reason
+  std::vector<Stream> got;
+  std::string error;
+  ASSERT_TRUE(parseCapture(v1.data(), v1.size(), got, error)) << error;
+  ASSERT_EQ(got.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    SCOPED_TRACE("frame " + std::to_string(i));
+    Stream want = frames[i];
+    want.clear_color = {0, 0, 0, 0};
+    want.cleared = false;
+    expectSameStream(want, got[i]);
+    EXPECT_EQ(validate(got[i]), "");
+  }
+  // The writer's version 1 mode gives the same bytes (dropping the colour).
+  EXPECT_EQ(captureBytes(frames, 1), v1);
+  EXPECT_EQ(captureBytes(got, 1), v1);
+}
+
+TEST_F(RsfFile, Version1FileLoadsFromDisk) {
+  const std::vector<Stream> frames = sampleFrames();
+  writeAll(path("old.rsf"), asVersion1(captureBytes(frames), frames));
+  std::vector<Stream> loaded;
+  std::string error;
+  ASSERT_TRUE(loadCapture(path("old.rsf"), loaded, error)) << error;
+  ASSERT_EQ(loaded.size(), 2u);
+  EXPECT_FALSE(loaded[0].cleared);
+  EXPECT_EQ(loaded[0].clear_color, (std::array<float, 4>{0, 0, 0, 0}));
+  EXPECT_EQ(loaded[0].batches.size(), 3u);
+  EXPECT_EQ(loaded[1].frame, frames[1].frame);
+  // Saved again, it is a version 2 file with the same frames.
+  ASSERT_TRUE(saveCapture(path("new.rsf"), loaded, error)) << error;
+  EXPECT_EQ(peek<uint32_t>(readAll(path("new.rsf")), 8), kRsfVersion);
+  std::vector<Stream> again;
+  ASSERT_TRUE(loadCapture(path("new.rsf"), again, error)) << error;
+  for (size_t i = 0; i < 2; ++i) expectSameStream(loaded[i], again[i]);
+}
+
+TEST(RsfVersion1, EveryTruncationRefused) {
+  const std::vector<Stream> frames = sampleFrames();
+  const std::vector<uint8_t> v1 = asVersion1(captureBytes(frames), frames);
+  for (size_t n = 0; n < v1.size(); ++n) {
+    SCOPED_TRACE("prefix of " + std::to_string(n) + " bytes");
+    refusal(std::vector<uint8_t>(v1.begin(), v1.begin() + n));
+    if (::testing::Test::HasFailure()) break;
+  }
+}
+
+TEST(RsfVersion1, CountsCheckedAtTheirVersion1Offsets) {
+  const Stream e = emptyStream();
+  const std::vector<uint8_t> v1 = asVersion1(captureBytes({e}), {e});
+  ASSERT_EQ(v1.size(), kFileHeader + kFrameHeaderV1);
+  auto withCount = [&](size_t field, uint64_t count) {
+    std::vector<uint8_t> b = v1;
+    b.resize(b.size() + 64, 0);
+    std::memcpy(b.data() + kFrame0 + kFCountsV1 + field, &count, 8);
+    return b;
+  };
+  const uint64_t n = 1ull << 40;
+  expectRefused(withCount(0, n), "frame 0 (byte 16): batch count " + std::to_string(n) + " larger than the file");
+  expectRefused(withCount(8, n), "transform count larger than the file");
+  expectRefused(withCount(16, n), "state count larger than the file");
+  expectRefused(withCount(24, n), "vertex data larger than the file");
+  expectRefused(withCount(32, n), "index count larger than the file");
+  std::vector<uint8_t> b = v1;
+  poke(b, kFrame0 + kFEnd, 6u);
+  expectRefused(b, "unknown frame end reason 6");
+}
+
+TEST(RsfVersion1, FrameCountCheckedAgainstVersion1Headers) {
+  // Four empty frames take 4 x 60 bytes in version 1: loadable there, while
+  // the same bytes labelled version 2 cannot hold four 80-byte headers.
+  const std::vector<Stream> frames(4, emptyStream());
+  const std::vector<uint8_t> v1 = asVersion1(captureBytes(frames), frames);
+  ASSERT_EQ(v1.size(), kFileHeader + 4 * kFrameHeaderV1);
+  std::vector<Stream> got;
+  std::string error;
+  ASSERT_TRUE(parseCapture(v1.data(), v1.size(), got, error)) << error;
+  EXPECT_EQ(got.size(), 4u);
+  std::vector<uint8_t> b = v1;
+  poke(b, 8, 2u);
+  expectRefused(b, "frame count 4 larger than the file");
+  b = v1;
+  poke(b, 12, 5u);
+  expectRefused(b, "frame count 5 larger than the file");
 }
 
 // ---------------------------------------------------------------------------
