@@ -18,7 +18,11 @@
 
 #include "cli/render.h"
 #include "scene/frame.h"
+#include "scene/info.h"
+#include "cli/sheet.h"
 #include "scene/rsf.h"
+#include "vk/restyler.h"
+#include "styles/style.h"
 
 extern char** environ;
 
@@ -39,8 +43,20 @@ The layer (librestyle.so) can also be preloaded by hand; it reads:
                              OSMesa contexts)
   RESTYLE_MAX_VERTICES=N     frames with more vertices are not recorded (32000000)
   RESTYLE_RECORD=1           build every frame's Stream even without a capture
-  RESTYLE_PRESENT=passthrough
-                             the only presentation mode of this build
+  RESTYLE_PRESENT=passthrough|headless
+                             headless: draw each frame in RESTYLE_STYLE with Vulkan
+                             into RESTYLE_OUT/frame-NNNNN.png (what run --present
+                             headless sets); RESTYLE_FRAMES then counts images
+  RESTYLE_STYLE=FILE         headless: the style file (default passthrough)
+  RESTYLE_OUT=DIR            headless: where the images go (restyle-out)
+  RESTYLE_STATS=FILE         headless: one JSON line of statistics per image
+  RESTYLE_SIZE=WxH           headless: image size (default: the program's window)
+  RESTYLE_MSAA=1|4           headless: samples per pixel
+  RESTYLE_EVERY=K            headless: draw every K-th frame
+  RESTYLE_DEVICE=NAME|INDEX  headless: the Vulkan device (default lavapipe)
+  RESTYLE_VALIDATE=1         headless: Vulkan validation layers on
+  RESTYLE_SHADER_DIR=DIR, RESTYLE_STYLE_DIR=DIR
+                             where built-in shaders and styles are found
   RESTYLE_LOG=FILE           write the layer's messages to FILE, not stderr
   RESTYLE_DISABLE=1          load but do nothing except forward calls
   RESTYLE_NOTIFY_FD=N        (set by restyle capture) told when the capture is written
@@ -165,64 +181,6 @@ struct InfoOptions {
   restyle::scene::BuildOptions build;
 };
 
-nlohmann::json frameJson(const Stream& s, const restyle::scene::Frame& f) {
-  using namespace restyle::scene;
-  const StreamStats st = statsOf(s);
-  nlohmann::json prims = nlohmann::json::object(), sources = nlohmann::json::object();
-  for (uint32_t p = 0; p < kPrimitiveCount; ++p) prims[primitiveName(Primitive(p))] = st.primitives[p];
-  for (uint32_t k = 0; k < kSourceKindCount; ++k) sources[sourceKindName(SourceKind(k))] = st.batches_by_source[k];
-  nlohmann::json batches = nlohmann::json::array();
-  for (const auto& b : s.batches) {
-    batches.push_back({{"primitive", primitiveName(b.primitive)},
-                       {"vertices", b.vertex_count},
-                       {"indices", b.index_count},
-                       {"attribs", b.attribs},
-                       {"transform", b.transform},
-                       {"state", b.state},
-                       {"source", {{"kind", sourceKindName(b.source.kind)}, {"id", b.source.id}, {"version", b.source.version}}}});
-  }
-  nlohmann::json modelviews = nlohmann::json::array();
-  for (const auto& t : s.transforms) modelviews.push_back(t.modelview);
-  auto when = [&](uint32_t need, uint64_t value) -> nlohmann::json {
-    return (f.computed & need) ? nlohmann::json(value) : nlohmann::json(nullptr);
-  };
-  nlohmann::json computed = nlohmann::json::array(), times = nlohmann::json::object(), ids = nlohmann::json::array();
-  for (uint32_t k = 0; k < kNeedCount; ++k)
-    if (f.computed & (1u << k)) computed.push_back(needName(k));
-  for (const auto& t : f.times) times[t.step] = t.ms;
-  for (const auto& o : f.objects) ids.push_back(o.id);
-  return {{"frame", s.frame},
-          {"context", s.context},
-          {"end", frameEndName(s.end)},
-          {"clear_color", s.cleared ? nlohmann::json(s.clear_color) : nlohmann::json(nullptr)},
-          {"batches", st.batches},
-          {"vertices", when(kNeedLocations, f.vertices.size())},
-          {"locations", when(kNeedLocations, f.locations.size())},
-          {"triangles", when(kNeedLocations, f.triangles.size())},
-          {"degenerate", when(kNeedLocations, f.degenerate)},
-          {"dropped", when(kNeedLocations, f.dropped)},
-          {"lines", when(kNeedLocations, f.segments.size())},
-          {"points", when(kNeedLocations, f.points.size())},
-          {"edges", when(kNeedEdges, f.edges.size())},
-          {"boundary", when(kNeedEdges, f.boundary)},
-          {"nonmanifold", when(kNeedEdges, f.nonmanifold)},
-          {"silhouettes", when(kNeedSilhouettes, f.silhouettes)},
-          {"creases", when(kNeedCreases, f.creases)},
-          {"objects", when(kNeedObjects, f.objects.size())},
-          {"object_ids", (f.computed & kNeedObjects) ? ids : nlohmann::json(nullptr)},
-          {"cache_hits", f.cache_hits},
-          {"computed", computed},
-          {"times_ms", times},
-          {"stream_vertices", st.vertices},
-          {"primitives", prims},
-          {"sources", sources},
-          {"distinct_transforms", st.distinct_transforms},
-          {"distinct_modelviews", st.distinct_modelviews},
-          {"distinct_states", st.distinct_states},
-          {"transforms", modelviews},
-          {"batch_list", batches}};
-}
-
 int runInfo(const std::string& path, const InfoOptions& o) {
   using namespace restyle::scene;
   std::vector<Stream> frames;
@@ -234,7 +192,7 @@ int runInfo(const std::string& path, const InfoOptions& o) {
   for (size_t i = 0; i < frames.size(); ++i) buildFrame(frames[i], o.build, built[i], &cache);
   if (o.json) {
     nlohmann::json out = {{"file", path}, {"version", kRsfVersion}, {"frames", nlohmann::json::array()}};
-    for (size_t i = 0; i < frames.size(); ++i) out["frames"].push_back(frameJson(frames[i], built[i]));
+    for (size_t i = 0; i < frames.size(); ++i) out["frames"].push_back(restyle::scene::frameJson(frames[i], built[i]));
     std::printf("%s\n", out.dump(2).c_str());
     return 0;
   }
@@ -282,31 +240,25 @@ struct CaptureOptions {
   double grace = 2.0;
 };
 
-int runCapture(const CaptureOptions& o, const std::vector<std::string>& program) {
-  if (program.empty()) return fail("capture: no program given (restyle capture -o FILE.rsf -- PROGRAM ARGS...)");
-  const std::string layer = layerPath();
-  if (!fs::exists(layer)) return fail("the layer is missing: " + layer + " (set RESTYLE_LAYER)");
-  std::error_code ec;
-  fs::path out = fs::absolute(o.out, ec);
-  fs::remove(out, ec);
+// Starts the program with the notification pipe and waits for it: when
+// the layer says "done" (its frame count is reached) the program is ended
+// unless keep_running. ended_by_us tells which happened.
+int supervise(Launch& l, bool keep_running, double grace, bool& ended_by_us) {
   int pipe_fds[2];
   if (::pipe2(pipe_fds, O_CLOEXEC) != 0) return fail(std::strerror(errno));
-  Launch l;
-  l.argv = program;
-  l.env = preloadEnv(layer);
-  l.env.push_back({"RESTYLE_CAPTURE", out.string()});
-  l.env.push_back({"RESTYLE_FRAMES", std::to_string(o.frames)});
-  l.env.push_back({"RESTYLE_SKIP", std::to_string(o.skip)});
   l.env.push_back({"RESTYLE_NOTIFY_FD", std::to_string(pipe_fds[1])});
   l.keep_fd = pipe_fds[1];
   std::string error;
   const pid_t pid = launch(l, error);
   ::close(pipe_fds[1]);
-  if (pid < 0) return fail(error, 127);
-
+  if (pid < 0) {
+    ::close(pipe_fds[0]);
+    return fail(error, 127);
+  }
   int status = 0;
-  bool done = false, ended_by_us = false;
+  bool done = false;
   std::string said;
+  ended_by_us = false;
   for (;;) {
     if (::waitpid(pid, &status, WNOHANG) == pid) break;
     struct pollfd p = {pipe_fds[0], POLLIN, 0};
@@ -317,61 +269,145 @@ int runCapture(const CaptureOptions& o, const std::vector<std::string>& program)
       if (n > 0) said.append(buf, size_t(n));
       if (said.find("done") != std::string::npos) done = true;
     }
-    if (done && !o.keep_running) {
-      status = terminate(pid, o.grace);
+    if (done && !keep_running) {
+      status = terminate(pid, grace);
       ended_by_us = true;
       break;
     }
   }
   ::close(pipe_fds[0]);
+  return exitCodeOf(status);
+}
+
+int runCapture(const CaptureOptions& o, const std::vector<std::string>& program) {
+  if (program.empty()) return fail("capture: no program given (restyle capture -o FILE.rsf -- PROGRAM ARGS...)");
+  const std::string layer = layerPath();
+  if (!fs::exists(layer)) return fail("the layer is missing: " + layer + " (set RESTYLE_LAYER)");
+  std::error_code ec;
+  fs::path out = fs::absolute(o.out, ec);
+  fs::remove(out, ec);
+  Launch l;
+  l.argv = program;
+  l.env = preloadEnv(layer);
+  l.env.push_back({"RESTYLE_CAPTURE", out.string()});
+  l.env.push_back({"RESTYLE_FRAMES", std::to_string(o.frames)});
+  l.env.push_back({"RESTYLE_SKIP", std::to_string(o.skip)});
+  bool ended_by_us = false;
+  const int rc = supervise(l, o.keep_running, o.grace, ended_by_us);
+  if (rc == 127) return rc;
 
   std::vector<Stream> frames;
+  std::string error;
   if (!restyle::scene::loadCapture(out.string(), frames, error))
-    return fail("no capture was written (" + error + ")", ended_by_us ? 1 : std::max(1, exitCodeOf(status)));
+    return fail("no capture was written (" + error + ")", ended_by_us ? 1 : std::max(1, rc));
   std::fprintf(stderr, "restyle: captured %zu frame%s to %s\n", frames.size(), frames.size() == 1 ? "" : "s",
                out.c_str());
   if (ended_by_us) return 0;
   if (o.frames && frames.size() < o.frames)
     std::fprintf(stderr, "restyle: the program ended after %zu of %llu frames\n", frames.size(),
                  static_cast<unsigned long long>(o.frames));
-  return exitCodeOf(status);
+  return rc;
 }
 
-int runProgram(const std::string& present, bool record, const std::vector<std::string>& program) {
+struct RunOptions {
+  std::string present = "passthrough";
+  bool record = false;
+  std::string style = "passthrough", out = "restyle-out", stats, size, device;
+  uint64_t frames = 0, every = 1, skip = 0;
+  uint32_t msaa = 1;
+  bool validate = false;
+  double grace = 2.0;
+};
+
+int runProgram(const RunOptions& o, const std::vector<std::string>& program) {
   if (program.empty()) return fail("run: no program given (restyle run -- PROGRAM ARGS...)");
-  if (present != "passthrough") return fail("--present " + present + ": only passthrough is available in this build");
+  if (o.present != "passthrough" && o.present != "headless")
+    return fail("--present " + o.present + ": this build has passthrough and headless");
   const std::string layer = layerPath();
   if (!fs::exists(layer)) return fail("the layer is missing: " + layer + " (set RESTYLE_LAYER)");
   Launch l;
   l.argv = program;
   l.env = preloadEnv(layer);
-  l.env.push_back({"RESTYLE_PRESENT", present});
-  if (record) l.env.push_back({"RESTYLE_RECORD", "1"});
-  std::string error;
-  const pid_t pid = launch(l, error);
-  if (pid < 0) return fail(error, 127);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  l.env.push_back({"RESTYLE_PRESENT", o.present});
+  if (o.record) l.env.push_back({"RESTYLE_RECORD", "1"});
+  if (o.present == "headless") {
+    const std::string style = restyle::styles::resolveStylePath(o.style);
+    if (style.empty()) return fail("--style " + o.style + ": no such built-in style or file (restyle styles)");
+    uint32_t w = 0, h = 0;
+    if (!o.size.empty() && !restyle::cli::parseSize(o.size, w, h)) return fail("--size " + o.size + ": expected WxH");
+    std::error_code ec;
+    l.env.push_back({"RESTYLE_STYLE", fs::absolute(style, ec).string()});
+    l.env.push_back({"RESTYLE_OUT", fs::absolute(o.out, ec).string()});
+    if (!o.stats.empty()) l.env.push_back({"RESTYLE_STATS", fs::absolute(o.stats, ec).string()});
+    if (!o.size.empty()) l.env.push_back({"RESTYLE_SIZE", o.size});
+    if (!o.device.empty()) l.env.push_back({"RESTYLE_DEVICE", o.device});
+    l.env.push_back({"RESTYLE_MSAA", std::to_string(o.msaa)});
+    l.env.push_back({"RESTYLE_EVERY", std::to_string(o.every)});
+    l.env.push_back({"RESTYLE_FRAMES", std::to_string(o.frames)});
+    l.env.push_back({"RESTYLE_SKIP", std::to_string(o.skip)});
+    if (o.validate) l.env.push_back({"RESTYLE_VALIDATE", "1"});
   }
-  return exitCodeOf(status);
+  bool ended_by_us = false;
+  const int rc = supervise(l, false, o.grace, ended_by_us);
+  return ended_by_us ? 0 : rc;
 }
 
-int runDemo(const std::string& out_dir, const std::string& size, uint64_t frames) {
+int runDemo(const std::string& out_dir, const std::string& size, uint64_t frames, bool validate) {
   const fs::path demo = selfDir() / "restyle-demo";
   if (!fs::exists(demo)) return fail("the demo program is missing: " + demo.string());
   std::error_code ec;
   fs::create_directories(out_dir, ec);
-  const std::string rsf = (fs::path(out_dir) / "demo.rsf").string();
+  const fs::path dir(out_dir);
+  const std::string rsf = (dir / "demo.rsf").string();
   CaptureOptions o;
   o.out = rsf;
   o.frames = 1;
   o.skip = frames > 0 ? frames - 1 : 0;
   o.keep_running = true;
   const int rc = runCapture(o, {demo.string(), "--size", size, "--frames", std::to_string(frames), "--out",
-                                (fs::path(out_dir) / "demo.png").string()});
+                                (dir / "demo.png").string()});
   if (rc != 0) return rc;
-  std::fprintf(stderr, "restyle: the demo's own image: %s\n", (fs::path(out_dir) / "demo.png").c_str());
-  return runInfo(rsf, InfoOptions{});
+  std::fprintf(stderr, "restyle: the demo's own image: %s\n", (dir / "demo.png").c_str());
+  const int info_rc = runInfo(rsf, InfoOptions{});
+  if (info_rc != 0) return info_rc;
+
+  // Every built-in style on the captured frame, and a contact sheet.
+  std::vector<Stream> captured;
+  std::string error;
+  if (!restyle::scene::loadCapture(rsf, captured, error) || captured.empty()) return fail(error);
+  restyle::vk::RestylerOptions ro;
+  ro.device.validate = validate;
+  auto restyler = restyle::vk::Restyler::create(ro);
+  if (!restyler) return fail("Vulkan: " + restyler.error().str(), 1);
+  std::vector<std::pair<std::string, restyle::vk::Pixels>> tiles;
+  restyle::vk::Pixels own;
+  if (restyle::vk::readPng((dir / "demo.png").string(), own, error)) tiles.push_back({"the program (OSMesa)", own});
+  int failures = 0;
+  for (const auto& name : restyle::styles::builtinStyleNames()) {
+    restyle::vk::Pixels px;
+    restyle::vk::FrameTimes times;
+    if (!(*restyler)->setStyle(name, error)) {
+      std::fprintf(stderr, "restyle: style %s: %s\n", name.c_str(), error.c_str());
+      ++failures;
+      continue;
+    }
+    auto st = (*restyler)->render(captured.back(), restyle::vk::RenderSettings{}, px, &times);
+    const std::string png = (dir / (name + ".png")).string();
+    if (!st || !restyle::vk::writePng(png, px, error)) {
+      std::fprintf(stderr, "restyle: style %s: %s\n", name.c_str(), st ? error.c_str() : st.error().str().c_str());
+      ++failures;
+      continue;
+    }
+    std::fprintf(stderr, "restyle: %-20s %s (build %.1f ms, draw %.1f ms)\n", name.c_str(), png.c_str(), times.build_ms,
+                 times.render.draw_ms);
+    tiles.push_back({name, std::move(px)});
+  }
+  const std::string sheet = (dir / "contact-sheet.png").string();
+  if (!restyle::cli::writeContactSheet(tiles, 4, 320, sheet, error)) return fail(error, 1);
+  std::fprintf(stderr, "restyle: contact sheet of %zu images: %s\n", tiles.size(), sheet.c_str());
+  if (validate && (*restyler)->context().validationMessages())
+    return fail(std::to_string((*restyler)->context().validationMessages()) + " Vulkan validation messages", 3);
+  return failures ? 1 : 0;
 }
 
 }  // namespace
@@ -384,12 +420,22 @@ int main(int argc, char** argv) {
 
   std::vector<std::string> program;
 
-  auto* run = app.add_subcommand("run", "Run a GL program under the layer (passthrough: the program is unchanged)");
-  std::string present = "passthrough";
-  bool record = false;
-  run->add_option("--present", present, "How the styled frames are shown (this build: passthrough)")
+  auto* run = app.add_subcommand("run", "Run a GL program under the layer, restyled (or passed through unchanged)");
+  RunOptions rn;
+  run->add_option("--present", rn.present,
+                  "passthrough (the program unchanged) or headless (each frame styled into DIR/frame-NNNNN.png)")
       ->check(CLI::IsMember({"passthrough", "headless", "inplace", "overlay"}));
-  run->add_flag("--record", record, "Build every frame's Stream (measures the mirror's cost; nothing is written)");
+  run->add_option("--style", rn.style, "headless: a built-in style (restyle styles) or a style file");
+  run->add_option("--out", rn.out, "headless: the directory for frame-NNNNN.png (default restyle-out)");
+  run->add_option("--frames", rn.frames, "headless: images to write, then the program is ended (0: until it exits)");
+  run->add_option("--every", rn.every, "headless: draw every K-th frame")->check(CLI::Range(1, 1000000));
+  run->add_option("--skip", rn.skip, "headless: frames to skip first");
+  run->add_option("--stats", rn.stats, "headless: one JSON line per image (the info fields plus render_ms)");
+  run->add_option("--size", rn.size, "headless: image size WxH (default: the program's window)");
+  run->add_option("--msaa", rn.msaa, "headless: samples per pixel, 1 or 4")->check(CLI::IsMember({1, 4}));
+  run->add_option("--device", rn.device, "headless: Vulkan device, index or part of its name (default lavapipe)");
+  run->add_flag("--validate", rn.validate, "headless: Vulkan validation layers on (messages are logged)");
+  run->add_flag("--record", rn.record, "Build every frame's Stream (measures the mirror's cost; nothing is written)");
   run->add_option("program", program, "PROGRAM ARGS... (after --)")->required();
 
   auto* capture = app.add_subcommand("capture", "Run a GL program and save the Streams of chosen frames");
@@ -445,12 +491,14 @@ has these fields (stable names; a count that was not computed is null):
                    "Welding tolerance relative to the geometry's extent (default 1e-6)")
       ->check(CLI::Range(0.0, 0.1));
 
-  auto* demo = app.add_subcommand("demo", "Run the bundled demo under the layer, capture its last frame, describe it");
+  auto* demo = app.add_subcommand("demo", "Run the bundled demo under the layer, capture its last frame, draw it in every built-in style");
   std::string demo_out = "demo-out", demo_size = "640x480";
   uint64_t demo_frames = 3;
-  demo->add_option("--out", demo_out, "Directory for demo.png and demo.rsf");
+  demo->add_option("--out", demo_out, "Directory for demo.png, demo.rsf, one PNG per style and contact-sheet.png");
   demo->add_option("--size", demo_size, "Image size WxH");
   demo->add_option("--frames", demo_frames, "Frames the demo draws")->check(CLI::Range(1, 1000));
+  bool demo_validate = false;
+  demo->add_flag("--validate", demo_validate, "Vulkan validation layers on (exit 3 on any message)");
 
   auto* render = app.add_subcommand("render", "Draw a captured frame in a style with Vulkan and write a PNG");
   restyle::cli::RenderOptions ro;
@@ -475,14 +523,14 @@ has these fields (stable names; a count that was not computed is null):
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
-  if (*run) return runProgram(present, record, program);
+  if (*run) return runProgram(rn, program);
   if (*capture) return runCapture(co, program);
   if (*info) {
     std::string error;
     if (!restyle::scene::parseNeeds(needs_list, io.build.needs, error)) return fail("--needs: " + error);
     return runInfo(info_path, io);
   }
-  if (*demo) return runDemo(demo_out, demo_size, demo_frames);
+  if (*demo) return runDemo(demo_out, demo_size, demo_frames, demo_validate);
   if (*render) return restyle::cli::runRender(ro);
   if (app.got_subcommand("devices")) return restyle::cli::runDevices();
   if (*styles_cmd) return restyle::cli::runStyles(style_path_of);

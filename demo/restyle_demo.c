@@ -120,7 +120,7 @@ static void draw_torus(float R, float r, int rings, int sides) {
   for (int i = 0; i < rings; ++i) {
     glBegin(GL_QUAD_STRIP);
     for (int j = 0; j <= sides; ++j) {
-      for (int k = 1; k >= 0; --k) {
+      for (int k = 0; k <= 1; ++k) {  /* (i, j), (i + 1, j), ...: counter-clockwise from outside */
         const float u = (float)((i + k) % rings) / (float)rings * 2.0f * PI_F;
         const float v = (float)(j % sides) / (float)sides * 2.0f * PI_F;
         const float cu = cosf(u), su = sinf(u), cv = cosf(v), sv = sinf(v);

@@ -30,6 +30,7 @@ add_library(restyle_layer SHARED
   hooks_glx.cpp
   hooks_egl.cpp
   hooks_osmesa.cpp
+  present.cpp
 )
 set_target_properties(restyle_layer PROPERTIES
   OUTPUT_NAME restyle
@@ -37,7 +38,8 @@ set_target_properties(restyle_layer PROPERTIES
   VISIBILITY_INLINES_HIDDEN ON
   LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/librestyle.map)
 target_include_directories(restyle_layer PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(restyle_layer PRIVATE restyle_mirror restyle_scene restyle_warnings Threads::Threads ${CMAKE_DL_LIBS})
+target_link_libraries(restyle_layer PRIVATE restyle_mirror restyle_scene restyle_vk restyle_info restyle_warnings nlohmann_json::nlohmann_json
+  Threads::Threads ${CMAKE_DL_LIBS})
 # The layer lives inside someone else's process: its C++ runtime is its own
 # (static, hidden), only GL/GLX/EGL/OSMesa names and dlsym are exported, and
 # references to our own exports bind inside the library.

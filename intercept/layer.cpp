@@ -98,17 +98,24 @@ void initialize() {
     else if (std::strcmp(v, "auto") != 0) log("RESTYLE_FINISH=%s: expected auto, always or never; using auto", v);
   }
   const char* record = std::getenv("RESTYLE_RECORD");
-  c.record = !c.capture.empty() || (record && std::strcmp(record, "1") == 0);
-  if (const char* present = std::getenv("RESTYLE_PRESENT");
-      present && *present && std::strcmp(present, "passthrough") != 0)
-    log("RESTYLE_PRESENT=%s is not available in this build; passing the program's rendering through", present);
+  if (const char* present = std::getenv("RESTYLE_PRESENT"); present && *present) {
+    if (std::strcmp(present, "headless") == 0) {
+      c.headless = true;
+      c.present = presentConfigFromEnv();
+    } else if (std::strcmp(present, "passthrough") != 0) {
+      log("RESTYLE_PRESENT=%s is not available in this build; passing the program's rendering through", present);
+    }
+  }
+  c.record = !c.capture.empty() || c.headless || (record && std::strcmp(record, "1") == 0);
   g->recording.store(c.record, std::memory_order_release);
   ::pthread_atfork(nullptr, nullptr, [] {
     g->forked_child = true;
     g->recording.store(false);
   });
   // The capture belongs to this process alone, not to programs it starts.
-  for (const char* v : {"RESTYLE_CAPTURE", "RESTYLE_FRAMES", "RESTYLE_SKIP", "RESTYLE_NOTIFY_FD"}) ::unsetenv(v);
+  for (const char* v : {"RESTYLE_CAPTURE", "RESTYLE_FRAMES", "RESTYLE_SKIP", "RESTYLE_NOTIFY_FD", "RESTYLE_PRESENT",
+                        "RESTYLE_OUT", "RESTYLE_STATS"})
+    ::unsetenv(v);
 }
 
 Global& global() {
@@ -272,6 +279,14 @@ void submitFrame(scene::Stream& stream, bool dropped) {
   std::lock_guard lock(gl.mutex);
   stream.frame = gl.next_frame++;
   const Config& c = gl.config;
+  if (c.headless && !gl.capture_done && !dropped && stream.frame >= c.skip) {
+    gl.written = presentHeadless(c.present, stream);
+    if (c.frames && gl.written >= c.frames) {
+      gl.capture_done = true;
+      gl.recording.store(false, std::memory_order_relaxed);
+      notify("done\n");
+    }
+  }
   if (c.capture.empty() || gl.capture_done || dropped || stream.frame < c.skip) return;
   std::string error;
   if (!gl.writer.isOpen() && !gl.writer.open(c.capture, error)) {

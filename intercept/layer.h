@@ -6,6 +6,7 @@
 #include <string>
 
 #include "intercept/mirror.h"
+#include "intercept/present.h"
 #include "scene/stream.h"
 
 namespace restyle::intercept {
@@ -21,6 +22,8 @@ struct Config {
   FinishMode finish = FinishMode::Auto;  // RESTYLE_FINISH: does glFinish end a frame
   uint64_t max_frame_vertices = 32'000'000;  // RESTYLE_MAX_VERTICES
   int notify_fd = -1;          // RESTYLE_NOTIFY_FD: told "done" when the capture is written
+  bool headless = false;       // RESTYLE_PRESENT=headless: draw each frame styled into images
+  PresentConfig present;       // the headless presenter's settings (RESTYLE_STYLE, RESTYLE_OUT, ...)
 };
 
 // The configuration, read once at load.

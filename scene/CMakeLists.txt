@@ -1,3 +1,6 @@
 add_library(restyle_scene STATIC stream.cpp rsf.cpp weld.cpp build.cpp gpu.cpp)
 target_include_directories(restyle_scene PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(restyle_scene PRIVATE restyle_warnings)
+# A frame described as JSON (restyle info --json, the headless presenter's --stats).
+add_library(restyle_info STATIC info.cpp)
+target_link_libraries(restyle_info PUBLIC restyle_scene nlohmann_json::nlohmann_json PRIVATE restyle_warnings)

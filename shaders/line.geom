@@ -5,8 +5,8 @@
 // only the edges the pass draws (rsEdgeSelected: the CPU's flags, or the
 // GPU's own silhouette test from the two face normals).
 //
-// Params it reads when the style declares them: line_width (pixels; else
-// the program's glLineWidth),
+// Params it reads when the style declares them, in pixels of the program's
+// window (scaled to the image): line_width (else the program's glLineWidth),
 // line_extend (pixels past each end), jitter (pixels of random offset per
 // end and per repeat, in screen space: sketchy strokes).
 #include "restyle.glsl"
@@ -15,11 +15,15 @@
 layout(lines) in;
 layout(triangle_strip, max_vertices = 4) out;
 
-#ifndef line_width
-#define line_width rsProgramLineWidth(rs_v_batch[0])
+#ifdef line_width
+#define RS_LINE_WIDTH (line_width * rsPixelScale())
+#else
+#define RS_LINE_WIDTH rsProgramLineWidth(rs_v_batch[0])
 #endif
-#ifndef line_extend
-#define line_extend 0.0
+#ifdef line_extend
+#define RS_LINE_EXTEND (line_extend * rsPixelScale())
+#else
+#define RS_LINE_EXTEND 0.0
 #endif
 
 void main() {
@@ -39,19 +43,19 @@ void main() {
 #ifdef jitter
   // Offsets in pixels, the same for an edge's end in every frame.
   uint seed = rsHash(e * 0x9e3779b9u + rs_v_instance[0] * 0x85ebca6bu);
-  vec2 ja = (vec2(rsHash01(seed), rsHash01(seed + 1u)) - 0.5) * 2.0 * jitter;
-  vec2 jb = (vec2(rsHash01(seed + 2u), rsHash01(seed + 3u)) - 0.5) * 2.0 * jitter;
+  vec2 ja = (vec2(rsHash01(seed), rsHash01(seed + 1u)) - 0.5) * 2.0 * jitter * rsPixelScale();
+  vec2 jb = (vec2(rsHash01(seed + 2u), rsHash01(seed + 3u)) - 0.5) * 2.0 * jitter * rsPixelScale();
   a.xy += ja * rs.target.zw * 2.0 * a.w;
   b.xy += jb * rs.target.zw * 2.0 * b.w;
 #endif
   vec4 pos[4], line[4];
   float clip[24];
-  if (!rsLineQuad(a, b, ca, cb, line_width, line_extend, pos, clip, line)) return;
+  if (!rsLineQuad(a, b, ca, cb, RS_LINE_WIDTH, RS_LINE_EXTEND, pos, clip, line)) return;
   for (int k = 0; k < 4; ++k) {
     gl_Position = pos[k];
     for (int i = 0; i < 6; ++i) gl_ClipDistance[i] = clip[6 * k + i];
     rs_line = line[k];
-    rs_line_extend = vec2(line_extend, 0.0);
+    rs_line_extend = vec2(RS_LINE_EXTEND, 0.0);
     int end = k >> 1;
     rs_eye = rs_v_eye[end];
     rs_color = rs_v_color[end];

@@ -183,35 +183,42 @@ layout(location = 15) flat out vec2 rs_line_extend;  // x: pixels drawn past eac
 // the near plane (never a divide by w <= 0): four corners in strip order,
 // their clip distances (6 each) and their rs_line values. Returns false
 // when nothing of it is in front of the eye.
-bool rsLineQuad(vec4 a, vec4 b, float ca[6], float cb[6], float width, float extend,
-                out vec4 pos[4], out float clip[24], out vec4 line[4]) {
-  float na = ca[4], nb = cb[4];
-  if (na < 0.0 && nb < 0.0) return false;
-  if (na < 0.0 || nb < 0.0) {
-    float t = na / (na - nb);  // where the segment meets the near plane
-    vec4 m = mix(a, b, t);
-    float cm[6];
-    for (int i = 0; i < 6; ++i) cm[i] = mix(ca[i], cb[i], t);
-    cm[4] = 0.0;
-    if (na < 0.0) { a = m; ca = cm; } else { b = m; cb = cm; }
+bool rsLineQuad(vec4 rs_a, vec4 rs_b, float rs_ca[6], float rs_cb[6], float rs_width, float rs_extend,
+                out vec4 rs_pos[4], out float rs_clip[24], out vec4 rs_out_line[4]) {
+  // Locals are rs-prefixed: every style param is a #define and must not
+  // rename them.
+  float rs_na = rs_ca[4], rs_nb = rs_cb[4];
+  if (rs_na < 0.0 && rs_nb < 0.0) return false;
+  if (rs_na < 0.0 || rs_nb < 0.0) {
+    float rs_t = rs_na / (rs_na - rs_nb);  // where the segment meets the near plane
+    vec4 rs_m = mix(rs_a, rs_b, rs_t);
+    float rs_cm[6];
+    for (int i = 0; i < 6; ++i) rs_cm[i] = mix(rs_ca[i], rs_cb[i], rs_t);
+    rs_cm[4] = 0.0;
+    if (rs_na < 0.0) { rs_a = rs_m; rs_ca = rs_cm; } else { rs_b = rs_m; rs_cb = rs_cm; }
   }
-  if (a.w <= 0.0 || b.w <= 0.0) return false;
-  vec2 sa = rsToPixels(a), sb = rsToPixels(b);
-  vec2 d = sb - sa;
-  float len = length(d);
-  vec2 dir = len > 1e-4 ? d / len : vec2(1.0, 0.0);
-  vec2 nrm = vec2(-dir.y, dir.x);
-  float h = 0.5 * width + 1.0;  // one pixel more for the anti-aliased sides
-  float cap = h + extend;
+  if (rs_a.w <= 0.0 || rs_b.w <= 0.0) return false;
+  vec2 rs_sa = rsToPixels(rs_a), rs_sb = rsToPixels(rs_b);
+  vec2 rs_d = rs_sb - rs_sa;
+  float rs_len = length(rs_d);
+  vec2 rs_dir = rs_len > 1e-4 ? rs_d / rs_len : vec2(1.0, 0.0);
+  vec2 rs_nrm = vec2(-rs_dir.y, rs_dir.x);
+  float rs_h = 0.5 * rs_width + 1.0;  // one pixel more for the anti-aliased sides
+  float rs_cap = rs_h + rs_extend;
+  // Window depth runs on past each end at the line's own slope, so a line
+  // steep in depth keeps its caps in front of the surface it lies on.
+  float rs_za = rs_a.z / rs_a.w, rs_zb = rs_b.z / rs_b.w;
+  float rs_dz = rs_len > 1e-4 ? (rs_zb - rs_za) / rs_len : 0.0;
   for (int k = 0; k < 4; ++k) {
-    bool at_b = k >= 2;
-    float side = (k & 1) == 0 ? -1.0 : 1.0;
-    vec2 px = at_b ? sb + dir * cap : sa - dir * cap;
-    px += nrm * (side * h);
-    vec4 e = at_b ? b : a;
-    pos[k] = rsFromPixels(px, e.z, e.w);
-    for (int i = 0; i < 6; ++i) clip[6 * k + i] = at_b ? cb[i] : ca[i];
-    line[k] = vec4(side * h, at_b ? len + cap : -cap, len, 0.5 * width);
+    bool rs_at_b = k >= 2;
+    float rs_side = (k & 1) == 0 ? -1.0 : 1.0;
+    vec2 rs_px = rs_at_b ? rs_sb + rs_dir * rs_cap : rs_sa - rs_dir * rs_cap;
+    rs_px += rs_nrm * (rs_side * rs_h);
+    vec4 rs_e = rs_at_b ? rs_b : rs_a;
+    float rs_z = rs_at_b ? rs_zb + rs_dz * rs_cap : rs_za - rs_dz * rs_cap;
+    rs_pos[k] = rsFromPixels(rs_px, clamp(rs_z, 0.0, 1.0) * rs_e.w, rs_e.w);
+    for (int i = 0; i < 6; ++i) rs_clip[6 * k + i] = rs_at_b ? rs_cb[i] : rs_ca[i];
+    rs_out_line[k] = vec4(rs_side * rs_h, rs_at_b ? rs_len + rs_cap : -rs_cap, rs_len, 0.5 * rs_width);
   }
   return true;
 }
@@ -238,10 +245,10 @@ bool rsEdgeSelected(uint e) {
 
 #ifdef RS_STAGE_FRAGMENT
 // Coverage of a wide line's fragment: anti-aliased sides, round ends.
-float rsLineAlpha(vec4 line, vec2 extend) {
-  float along = line.y < -extend.x ? -extend.x - line.y : (line.y > line.z + extend.x ? line.y - line.z - extend.x : 0.0);
-  float dist = length(vec2(line.x, along));
-  return clamp(line.w + 0.5 - dist, 0.0, 1.0);
+float rsLineAlpha(vec4 rs_l, vec2 rs_ext) {
+  float rs_along = rs_l.y < -rs_ext.x ? -rs_ext.x - rs_l.y : (rs_l.y > rs_l.z + rs_ext.x ? rs_l.y - rs_l.z - rs_ext.x : 0.0);
+  float rs_dist = length(vec2(rs_l.x, rs_along));
+  return clamp(rs_l.w + 0.5 - rs_dist, 0.0, 1.0);
 }
 
 // Whether the program's own culling (glCullFace / glFrontFace of batch b)

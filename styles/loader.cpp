@@ -548,7 +548,13 @@ void readStyle(const toml::table& root, const fs::path& file, const std::vector<
   if (!isStyleName(style.name))
     fail(t.lineOfKey("name"), "style name '" + style.name + "' must be lowercase letters, digits and '-'");
   style.description = *t.string("description", true);
-  if (const toml::node* bg = t.find("background")) style.background = t.colorOf("background", *bg);
+  if (const toml::node* bg = t.find("background")) {
+    // "program": the colour the program cleared its frame to (passthrough).
+    if (bg->is_string() && bg->value<std::string>() == std::string("program"))
+      style.background_program = true;
+    else
+      style.background = t.colorOf("background", *bg);
+  }
   const uint32_t file_needs = readNeeds(t);
 
   std::map<std::string, int> shader_names;  // params and textures share the GLSL namespace

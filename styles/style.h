@@ -5,7 +5,8 @@
 //
 //   name = "toon"                          # required; [a-z0-9-]+
 //   description = "One line."              # required
-//   background = [1.0, 1.0, 1.0, 1.0]      # clear colour, RGBA; default opaque white
+//   background = [1.0, 1.0, 1.0, 1.0]      # clear colour, RGBA; default opaque white;
+//                                          # "program": the program's own glClearColor
 //   needs = ["smooth_normals"]             # extra scene steps (scene::needName names)
 //
 //   [params]                               # values the shaders read by name
@@ -103,6 +104,7 @@ struct Style {
   std::string name, description;
   std::string file;                    // absolute path of the style file
   std::array<float, 4> background{1, 1, 1, 1};
+  bool background_program = false;     // clear to the Stream's clear_color when it has one
   std::vector<Param> params;           // sorted by name
   std::vector<TextureSpec> textures;   // sorted by name
   std::vector<Pass> passes;            // in file order

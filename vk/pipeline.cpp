@@ -200,6 +200,9 @@ Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& c, ShaderCompil
     VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
     rs.polygonMode = VK_POLYGON_MODE_FILL;
     rs.cullMode = VK_CULL_MODE_NONE;  // culling is decided per batch in the fragment shader
+    // With the negative viewport height that flips GL's y, a triangle GL
+    // sees counter-clockwise has positive area in Vulkan's formula, so
+    // COUNTER_CLOCKWISE makes gl_FrontFacing mean GL_CCW (tested).
     rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
     rs.lineWidth = 1.0f;
     VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};

@@ -288,7 +288,10 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
   ca.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
   ca.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
   ca.storeOp = msaa ? VK_ATTACHMENT_STORE_OP_DONT_CARE : VK_ATTACHMENT_STORE_OP_STORE;
-  const auto& bg = m.style->style.background;
+  // "program": the program's clear colour, opaque as its window shows it.
+  const std::array<float, 4> bg = m.style->style.background_program
+                                      ? std::array<float, 4>{stream.clear_color[0], stream.clear_color[1], stream.clear_color[2], 1}
+                                      : m.style->style.background;
   ca.clearValue.color = {{bg[0], bg[1], bg[2], bg[3]}};
   if (msaa) {
     ca.resolveMode = VK_RESOLVE_MODE_AVERAGE_BIT;

@@ -58,5 +58,7 @@ std::string builtinShaderDir();
 
 // Writes pixels as a PNG; false with a reason on failure.
 bool writePng(const std::string& path, const Pixels& pixels, std::string& error);
+// Reads a PNG as RGBA8; false with a reason on failure.
+bool readPng(const std::string& path, Pixels& pixels, std::string& error);
 
 }  // namespace restyle::vk

@@ -1,0 +1,260 @@
+// The Vulkan renderer on lavapipe, validation layers on (zero messages
+// allowed): golden images of every built-in style on captured scenes, the
+// per-batch projection / viewport / depth range, MSAA, the GL/Vulkan flip,
+// style errors that keep the last good style, and the ring's reuse.
+//
+// Golden images live in tests/golden/<scene>/<style>.png. On a mismatch the
+// actual image and a diff are written to <build>/golden-out/. To approve new
+// goldens run tests/golden/approve.sh (RESTYLE_GOLDEN_UPDATE=1).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <unistd.h>
+
+#include "image_compare.h"
+#include "scene/rsf.h"
+#include "tests/unit/frame_testing.h"
+#include "vk/restyler.h"
+
+namespace fs = std::filesystem;
+using restyle::scene::Stream;
+namespace rt = restyle::scene::testing;
+using restyle::scene::testing::operator*;
+namespace vk = restyle::vk;
+
+namespace {
+
+// What a golden image may differ by: lavapipe is deterministic on one
+// machine, but LLVM versions and CPU features may move a few edge pixels.
+constexpr uint32_t kChannelThreshold = 40;
+constexpr double kAllowedShare = 0.005;  // of the pixels
+
+class Render : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    vk::RestylerOptions o;
+    o.device.validate = true;
+    o.spirv_cache = "";  // compile every shader here: the test exercises the compiler too
+    auto r = vk::Restyler::create(o);
+    ASSERT_TRUE(r) << r.error().str();
+    restyler_ = r->release();
+  }
+  static void TearDownTestSuite() {
+    delete restyler_;
+    restyler_ = nullptr;
+  }
+  void TearDown() override {
+    ASSERT_NE(restyler_, nullptr);
+    EXPECT_EQ(restyler_->context().validationMessages(), 0u) << restyler_->context().lastValidationMessage();
+  }
+
+  static vk::Pixels draw(const Stream& s, const std::string& style, uint32_t w, uint32_t h, uint32_t msaa = 1) {
+    std::string error;
+    EXPECT_TRUE(restyler_->setStyle(style, error)) << error;
+    vk::RenderSettings settings;
+    settings.width = w;
+    settings.height = h;
+    settings.msaa = msaa;
+    vk::Pixels p;
+    auto st = restyler_->render(s, settings, p);
+    EXPECT_TRUE(st) << st.error().str();
+    return p;
+  }
+
+  static std::array<uint8_t, 4> at(const vk::Pixels& p, uint32_t x, uint32_t y_from_top) {
+    const uint8_t* q = &p.rgba[(size_t(y_from_top) * p.width + x) * 4];
+    return {q[0], q[1], q[2], q[3]};
+  }
+
+  static vk::Restyler* restyler_;
+};
+vk::Restyler* Render::restyler_ = nullptr;
+
+Stream loadScene(const std::string& name) {
+  std::vector<Stream> frames;
+  std::string error;
+  const std::string path = std::string(RESTYLE_SOURCE_DIR) + "/tests/golden/scenes/" + name + ".rsf";
+  EXPECT_TRUE(restyle::scene::loadCapture(path, frames, error)) << error;
+  return frames.empty() ? Stream{} : frames.back();
+}
+
+struct GoldenCase {
+  std::string scene;
+  uint32_t width, height;
+};
+
+class Golden : public Render, public ::testing::WithParamInterface<std::tuple<std::string, std::string>> {};
+
+TEST_P(Golden, MatchesTheApprovedImage) {
+  const auto& [scene, style] = GetParam();
+  const GoldenCase c = scene == "demo" ? GoldenCase{"demo", 320, 240} : GoldenCase{"gears", 200, 200};
+  const Stream s = loadScene(c.scene);
+  const vk::Pixels actual = draw(s, style, c.width, c.height);
+  ASSERT_EQ(actual.width, c.width);
+  const fs::path golden = fs::path(RESTYLE_SOURCE_DIR) / "tests/golden" / scene / (style + ".png");
+  std::string error;
+  if (const char* u = std::getenv("RESTYLE_GOLDEN_UPDATE"); u && std::string(u) == "1") {
+    fs::create_directories(golden.parent_path());
+    ASSERT_TRUE(vk::writePng(golden.string(), actual, error)) << error;
+    GTEST_SKIP() << "approved " << golden;
+  }
+  vk::Pixels expected;
+  ASSERT_TRUE(vk::readPng(golden.string(), expected, error))
+      << error << " (no golden yet? run tests/golden/approve.sh and look at the images)";
+  const auto d = restyle::testing::compareImages(actual, expected, kChannelThreshold);
+  ASSERT_TRUE(d.same_size) << "golden " << expected.width << "x" << expected.height;
+  const uint64_t allowed = uint64_t(kAllowedShare * actual.width * actual.height);
+  if (d.differing > allowed) {
+    const fs::path out = fs::path(RESTYLE_BINARY_DIR) / "golden-out" / scene;
+    fs::create_directories(out);
+    vk::writePng((out / (style + ".png")).string(), actual, error);
+    vk::writePng((out / (style + "-diff.png")).string(), restyle::testing::diffImage(actual, expected, kChannelThreshold),
+                 error);
+    FAIL() << d.differing << " pixels differ by more than " << kChannelThreshold << " (allowed " << allowed
+           << "); actual and diff in " << out;
+  }
+}
+
+std::vector<std::tuple<std::string, std::string>> goldenCases() {
+  std::vector<std::tuple<std::string, std::string>> v;
+  for (const char* scene : {"demo", "gears"})
+    for (const auto& style : restyle::styles::builtinStyleNames()) v.emplace_back(scene, style);
+  return v;
+}
+
+INSTANTIATE_TEST_SUITE_P(Styles, Golden, ::testing::ValuesIn(goldenCases()), [](const auto& info) {
+  std::string n = std::get<0>(info.param) + "_" + std::get<1>(info.param);
+  for (char& ch : n)
+    if (ch == '-') ch = '_';
+  return n;
+});
+
+// A red square far away filling the left half of the window, and a "HUD": a
+// green square with its own orthographic projection, its own viewport (the
+// top-right quarter) and depth range [0, 0.1], drawn before the red one so
+// only the depth range puts it in front.
+TEST_F(Render, PerBatchProjectionViewportAndDepthRange) {
+  rt::StreamBuilder b(rt::perspectiveView(1.0, 100.0, 60.0));
+  b.view.viewport = {0, 0, 200, 100};
+  restyle::scene::RenderState unlit;
+  const uint32_t st = b.state(unlit);
+  rt::Mesh hud = rt::quad();
+  hud.colors.assign(hud.positions.size(), {0, 1, 0, 1});
+  rt::View hud_view = rt::orthoView(1.0, -1.0, 1.0);
+  hud_view.viewport = {100, 50, 100, 50};
+  hud_view.depth_range = {0.0f, 0.1f};
+  b.addBatch(restyle::scene::Primitive::Triangles, hud, hud.triangles, b.transform(rt::identity(), hud_view), {}, st);
+  rt::Mesh wall = rt::quad();
+  wall.colors.assign(wall.positions.size(), {1, 0, 0, 1});
+  // Covers x in [-1, 1] of a 2-unit-wide... placed so it fills the whole window.
+  b.addTriangles(wall, rt::translate(0, 0, -5) * rt::scale(20, 20, 1), {}, st);
+  const vk::Pixels p = draw(b.stream, "passthrough", 200, 100);
+  // Rows from the top: the HUD's viewport is the top-right quarter in GL's
+  // y-up window coordinates.
+  EXPECT_EQ(at(p, 150, 25), (std::array<uint8_t, 4>{0, 255, 0, 255}));
+  EXPECT_EQ(at(p, 50, 25), (std::array<uint8_t, 4>{255, 0, 0, 255}));
+  EXPECT_EQ(at(p, 150, 75), (std::array<uint8_t, 4>{255, 0, 0, 255}));
+  EXPECT_EQ(at(p, 50, 75), (std::array<uint8_t, 4>{255, 0, 0, 255}));
+}
+
+// A triangle in the lower-left corner in GL window coordinates lands in the
+// lower-left of the image (rows run top to bottom in PNGs), and a CCW
+// triangle counts as front-facing: with GL_CULL_FACE / GL_BACK it stays.
+rt::View squareOrtho(int size) {
+  rt::View v;
+  v.projection = rt::ortho(-1, 1, -1, 1, -1, 1);
+  v.viewport = {0, 0, size, size};
+  return v;
+}
+
+TEST_F(Render, VerticalFlipAndWindingMatchGl) {
+  rt::StreamBuilder b(squareOrtho(100));
+  restyle::scene::RenderState cull;
+  cull.enables = restyle::scene::kEnableCullFace;
+  rt::Mesh tri;
+  tri.addPosition(-1, -1, 0);
+  tri.addPosition(0, -1, 0);
+  tri.addPosition(-1, 0, 0);
+  tri.triangles = {0, 1, 2};  // counter-clockwise seen from +z
+  tri.colors.assign(3, {1, 1, 1, 1});
+  b.addTriangles(tri, rt::identity(), {}, b.state(cull));
+  const vk::Pixels p = draw(b.stream, "passthrough", 100, 100);
+  EXPECT_EQ(at(p, 10, 90)[0], 255) << "lower left is drawn";
+  EXPECT_EQ(at(p, 10, 10)[0], 0) << "upper left is not";
+  // The same triangle wound clockwise is culled.
+  b.stream.indices = {0, 2, 1};
+  const vk::Pixels q = draw(b.stream, "passthrough", 100, 100);
+  EXPECT_EQ(at(q, 10, 90)[0], 0);
+}
+
+// Four samples per pixel give intermediate values along a slanted edge;
+// one sample gives only the two colours.
+TEST_F(Render, MultisamplingSmoothsEdges) {
+  rt::StreamBuilder b(squareOrtho(64));
+  rt::Mesh tri;
+  tri.addPosition(-1, -1, 0);
+  tri.addPosition(1, -0.7, 0);
+  tri.addPosition(-1, 1, 0);
+  tri.triangles = {0, 1, 2};
+  tri.colors.assign(3, {1, 1, 1, 1});
+  b.addTriangles(tri, rt::identity());
+  auto levels = [](const vk::Pixels& p) {
+    std::set<uint8_t> s;
+    for (size_t i = 0; i < p.rgba.size(); i += 4) s.insert(p.rgba[i]);
+    return s.size();
+  };
+  EXPECT_EQ(levels(draw(b.stream, "passthrough", 64, 64, 1)), 2u);
+  EXPECT_GE(levels(draw(b.stream, "passthrough", 64, 64, 4)), 4u);
+}
+
+// Lines crossing the near plane are clipped before the divide: a segment from
+// behind the eye to the far side of the view draws only its visible part.
+TEST_F(Render, LinesCrossingTheNearPlaneAreClipped) {
+  rt::StreamBuilder b(rt::perspectiveView(0.5, 50.0, 90.0));
+  b.view.viewport = {0, 0, 100, 100};
+  rt::Mesh line;
+  line.addPosition(0.5, 0, 5);    // behind the eye
+  line.addPosition(0.5, 0, -10);  // in front, right of centre
+  line.lines = {0, 1};
+  line.colors.assign(2, {1, 1, 1, 1});
+  b.add(line, rt::identity());
+  const vk::Pixels p = draw(b.stream, "passthrough", 100, 100);
+  uint64_t lit_left = 0, lit_right = 0;
+  for (uint32_t y = 0; y < 100; ++y)
+    for (uint32_t x = 0; x < 100; ++x)
+      if (at(p, x, y)[0] > 100) (x < 50 ? lit_left : lit_right)++;
+  EXPECT_GT(lit_right, 10u) << "the visible part is drawn";
+  EXPECT_EQ(lit_left, 0u) << "nothing from behind the eye wraps around";
+}
+
+// A style whose shader does not compile reports file:line and leaves the last
+// good style drawing.
+TEST_F(Render, BrokenShaderKeepsTheLastGoodStyle) {
+  const fs::path dir = fs::temp_directory_path() / ("restyle-render-test-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "bad.toml") << "name = \"bad\"\ndescription = \"broken\"\n[[pass]]\nname = \"fill\"\n"
+                                     "source = \"triangles\"\nvertex = \"mesh.vert\"\nfragment = \"bad.frag\"\n";
+  std::ofstream(dir / "bad.frag") << "#version 450\n#extension GL_GOOGLE_include_directive : require\n"
+                                     "#include \"restyle.glsl\"\n#include \"mesh.glsl\"\n"
+                                     "layout(location = 0) out vec4 out_color;\n"
+                                     "void main() {\n  out_color = vec4(undeclared_thing);\n}\n";
+  rt::StreamBuilder b;
+  b.add(rt::cube(), rt::genericView());
+  const vk::Pixels before = draw(b.stream, "wireframe", 64, 48);
+  std::string error;
+  EXPECT_FALSE(restyler_->setStyle((dir / "bad.toml").string(), error));
+  EXPECT_EQ(error.rfind((fs::canonical(dir) / "bad.frag").string() + ":7:", 0), 0u) << error;
+  EXPECT_EQ(restyler_->style()->name, "wireframe");
+  vk::Pixels after;
+  vk::RenderSettings settings;
+  settings.width = 64;
+  settings.height = 48;
+  ASSERT_TRUE(restyler_->render(b.stream, settings, after));
+  EXPECT_EQ(after.rgba, before.rgba);
+  fs::remove_all(dir);
+}
+
+}  // namespace
