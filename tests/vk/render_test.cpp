@@ -90,7 +90,7 @@ class Golden : public Render, public ::testing::WithParamInterface<std::tuple<st
 
 TEST_P(Golden, MatchesTheApprovedImage) {
   const auto& [scene, style] = GetParam();
-  const GoldenCase c = scene == "demo" ? GoldenCase{"demo", 320, 240} : GoldenCase{"gears", 200, 200};
+  const GoldenCase c = scene == "demo" ? GoldenCase{"demo", 256, 192} : GoldenCase{"gears", 160, 160};
   const Stream s = loadScene(c.scene);
   const vk::Pixels actual = draw(s, style, c.width, c.height);
   ASSERT_EQ(actual.width, c.width);
