@@ -5,7 +5,7 @@
 #
 #   ./x build [PRESET]   build (default preset: release, into build/)
 #   ./x test [PRESET]    build and run the tests (release; or asan, dev)
-#   ./x demo             run the bundled demo under the layer and describe a captured frame
+#   ./x demo             run the bundled demo under the layer and draw it in every built-in style
 #   ./x bench            run the benchmarks and rewrite docs/performance.md
 #   ./x fuzz [SECONDS]   build the libFuzzer targets (clang) and fuzz each for SECONDS (60)
 set -euo pipefail
@@ -69,6 +69,8 @@ case "$cmd" in
     ;;
   demo)
     build release
+    # The Vulkan loader warns about Wayland without a runtime directory.
+    export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d /tmp/restyle-runtime.XXXXXX)}
     exec build/bin/restyle demo --out demo-out "$@"
     ;;
   bench)
