@@ -9,11 +9,13 @@ void buildGpuBuffers(const Stream& s, const Frame& f, GpuBuffers& out) {
   out.vertices.resize(f.vertices.size());
   // A vertex's fallback normal: the smooth (else face) normal of the first
   // triangle corner that uses it.
-  std::vector<uint32_t> corner(f.vertices.size(), kNone);
+  std::vector<uint32_t>& corner = out.scratch_corner;
+  corner.assign(f.vertices.size(), kNone);
   for (size_t t = 0; t < f.triangles.size(); ++t)
     for (int k = 0; k < 3; ++k)
       if (corner[f.triangles[t].v[k]] == kNone) corner[f.triangles[t].v[k]] = uint32_t(3 * t + k);
-  std::vector<uint32_t> object_of_batch(s.batches.size(), 0);
+  std::vector<uint32_t>& object_of_batch = out.scratch_object_of_batch;
+  object_of_batch.assign(s.batches.size(), 0);
   for (uint32_t o = 0; o < f.objects.size(); ++o)
     for (uint32_t b = 0; b < f.objects[o].batch_count; ++b) object_of_batch[f.objects[o].first_batch + b] = o;
   for (size_t v = 0; v < f.vertices.size(); ++v) {
@@ -51,7 +53,8 @@ void buildGpuBuffers(const Stream& s, const Frame& f, GpuBuffers& out) {
   out.edges.clear();
   if (f.computed & kNeedEdges) {
     // An end vertex per location: the first vertex at it.
-    std::vector<uint32_t> vertex_at(f.locations.size(), kNone);
+    std::vector<uint32_t>& vertex_at = out.scratch_vertex_at;
+    vertex_at.assign(f.locations.size(), kNone);
     for (size_t v = 0; v < f.vertices.size(); ++v)
       if (vertex_at[f.vertices[v].location] == kNone) vertex_at[f.vertices[v].location] = uint32_t(v);
     out.edges.resize(f.edges.size());

@@ -16,6 +16,9 @@ struct GpuBuffers {
   std::vector<uint32_t> lines, points;
   std::vector<gpu::RsBatch> batches;
   std::vector<gpu::RsState> states;  // one per Stream state
+
+  // Scratch kept between frames, so a steady scene allocates nothing.
+  std::vector<uint32_t> scratch_corner, scratch_object_of_batch, scratch_vertex_at;
 };
 
 // The fixed-function state as the GPU reads it.

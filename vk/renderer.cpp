@@ -173,6 +173,7 @@ std::array<uint32_t, 2> Renderer::windowSize(const scene::Stream& s) {
 Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, const scene::GpuBuffers& g,
                         const RenderSettings& settings, Pixels& pixels, RenderStats* stats) {
   Impl& m = *impl_;
+  if (stats) *stats = RenderStats{};
   if (!m.style) return Error{VK_ERROR_INITIALIZATION_FAILED, "no style set"};
   VkDevice d = m.c.device();
   const auto window = windowSize(stream);
@@ -227,6 +228,7 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
                             true);
     if (!b) return b.error();
     slot.buffer = std::move(*b);
+    if (stats) stats->ring_grew = true;
   }
   uint8_t* base = static_cast<uint8_t*>(slot.buffer.mapped());
   auto copy = [&](const Section& s, const void* data, size_t bytes) {

@@ -34,6 +34,7 @@ struct RenderSettings {
 struct RenderStats {
   double upload_ms = 0, draw_ms = 0, readback_ms = 0;
   uint64_t edges_drawn = 0;  // edges sent to the edge passes, all passes together
+  bool ring_grew = false;    // this frame's ring slot had to be reallocated
 };
 
 class Renderer {

@@ -8,9 +8,12 @@
 // goldens run tests/golden/approve.sh (RESTYLE_GOLDEN_UPDATE=1).
 #include <gtest/gtest.h>
 
+#include <dlfcn.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <unistd.h>
 
@@ -26,6 +29,11 @@ using restyle::scene::testing::operator*;
 namespace vk = restyle::vk;
 
 namespace {
+
+// The Vulkan loader unloads lavapipe when the instance goes, and what the
+// driver keeps for the process's life then looks leaked to LeakSanitizer
+// (from "<unknown module>"). Keeping the driver loaded keeps it reachable.
+[[maybe_unused]] void* const kKeepDriver = ::dlopen("libvulkan_lvp.so", RTLD_NOW | RTLD_NODELETE);
 
 // What a golden image may differ by: lavapipe is deterministic on one
 // machine, but LLVM versions and CPU features may move a few edge pixels.
@@ -254,6 +262,45 @@ TEST_F(Render, BrokenShaderKeepsTheLastGoodStyle) {
   settings.height = 48;
   ASSERT_TRUE(restyler_->render(b.stream, settings, after));
   EXPECT_EQ(after.rgba, before.rgba);
+  fs::remove_all(dir);
+}
+
+// Frame data goes through a ring of buffers that only grows: once each slot
+// has seen the frame, drawing it again allocates nothing.
+TEST_F(Render, TheRingDoesNotGrowInTheSteadyState) {
+  const Stream s = loadScene("gears");
+  std::string error;
+  ASSERT_TRUE(restyler_->setStyle("toon", error)) << error;
+  vk::RenderSettings settings;
+  settings.width = 64;
+  settings.height = 64;
+  vk::Pixels p;
+  for (int i = 0; i < 6; ++i) {
+    vk::FrameTimes t;
+    ASSERT_TRUE(restyler_->render(s, settings, p, &t));
+    if (i >= 2) EXPECT_FALSE(t.render.ring_grew) << "frame " << i;
+  }
+}
+
+// The geometry shader's own silhouette test (classify = "gpu": every edge
+// with two faces is sent, the shader keeps those whose face normals face
+// opposite ways in this view) draws what the CPU's flags draw.
+TEST_F(Render, GpuSilhouettesMatchTheCpuClassification) {
+  const fs::path dir = fs::temp_directory_path() / ("restyle-gpu-silhouettes-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ifstream in(restyle::styles::resolveStylePath("wireframe-features"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string key = "source = \"edges\"\n";
+  ASSERT_NE(text.find(key), std::string::npos);
+  text.replace(text.find(key), key.size(), key + "classify = \"gpu\"\n");
+  std::ofstream(dir / "wireframe-features.toml") << text;
+  for (const char* scene : {"demo", "gears"}) {
+    const Stream s = loadScene(scene);
+    const vk::Pixels cpu = draw(s, "wireframe-features", 256, 192);
+    const vk::Pixels gpu = draw(s, (dir / "wireframe-features.toml").string(), 256, 192);
+    const auto d = restyle::testing::compareImages(cpu, gpu, kChannelThreshold);
+    EXPECT_LT(double(d.differing), 0.003 * 256 * 192) << scene << ": " << d.differing << " pixels differ";
+  }
   fs::remove_all(dir);
 }
 
