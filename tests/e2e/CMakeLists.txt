@@ -23,3 +23,21 @@ target_compile_definitions(restyle_e2e_tests PRIVATE RESTYLE_E2E_CHILD_ENV="${RE
 gtest_discover_tests(restyle_e2e_tests PROPERTIES TIMEOUT 180 ENVIRONMENT "${RESTYLE_TEST_ENV}")
 add_dependencies(restyle_e2e_tests restyle restyle_layer
   app_immediate app_lists app_arrays app_interleaved app_vbo app_twocontexts app_procaddress app_badinput app_glx)
+
+# The drawing side of the CLI, end to end: `restyle run --present headless`
+# on glxgears under Xvfb, `restyle demo` (every style, the contact sheet),
+# passthrough fidelity against the demo's own OSMesa image, the listings
+# (styles, devices) and the error reports (style file:line, GLSL
+# shader:line, frame out of range, truncated captures). Reads the PNGs with
+# restyle_vk and compares them with tests/vk/image_compare.cpp.
+add_executable(restyle_styles_e2e_tests styles_e2e_test.cpp process.cpp ${CMAKE_SOURCE_DIR}/tests/vk/image_compare.cpp)
+target_link_libraries(restyle_styles_e2e_tests PRIVATE restyle_vk nlohmann_json::nlohmann_json GTest::gtest_main)
+if(TARGET restyle_warnings)
+  target_link_libraries(restyle_styles_e2e_tests PRIVATE restyle_warnings)
+endif()
+target_include_directories(restyle_styles_e2e_tests PRIVATE ${CMAKE_SOURCE_DIR})
+target_compile_definitions(restyle_styles_e2e_tests PRIVATE
+  RESTYLE_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  RESTYLE_E2E_CHILD_ENV="${RESTYLE_E2E_CHILD_ENV}")
+gtest_discover_tests(restyle_styles_e2e_tests PROPERTIES TIMEOUT 60 ENVIRONMENT "${RESTYLE_TEST_ENV}")
+add_dependencies(restyle_styles_e2e_tests restyle restyle_layer restyle-demo app_immediate)
