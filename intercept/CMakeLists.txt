@@ -31,6 +31,8 @@ add_library(restyle_layer SHARED
   hooks_egl.cpp
   hooks_osmesa.cpp
   present.cpp
+  inplace.cpp
+  overlay.cpp
 )
 set_target_properties(restyle_layer PROPERTIES
   OUTPUT_NAME restyle

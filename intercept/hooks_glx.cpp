@@ -52,7 +52,9 @@ RESTYLE_HOOK(Bool, glXMakeContextCurrent, (Display* dpy, GLXDrawable draw, GLXDr
 }
 
 RESTYLE_HOOK(void, glXSwapBuffers, (Display* dpy, GLXDrawable drawable)) {
+  ri::setSwapTarget(dpy, drawable);
   RESTYLE_MIRROR(ctx, ctx->endFrame(restyle::scene::FrameEnd::SwapBuffers, true));
+  ri::setSwapTarget(nullptr, 0);
   RESTYLE_CALL_REAL(glXSwapBuffers, (dpy, drawable));
 }
 

@@ -45,6 +45,8 @@ Global* g = nullptr;
 
 thread_local Context* t_current = nullptr;
 thread_local bool t_released = false;  // the thread made "no context" current
+thread_local void* t_swap_display = nullptr;  // the glXSwapBuffers in progress on this thread
+thread_local unsigned long t_swap_drawable = 0;
 
 // Programs that only start other programs: the layer stays inert in them
 // and leaves the RESTYLE_* variables for the program they start.
@@ -98,15 +100,8 @@ void initialize() {
     else if (std::strcmp(v, "auto") != 0) log("RESTYLE_FINISH=%s: expected auto, always or never; using auto", v);
   }
   const char* record = std::getenv("RESTYLE_RECORD");
-  if (const char* present = std::getenv("RESTYLE_PRESENT"); present && *present) {
-    if (std::strcmp(present, "headless") == 0) {
-      c.headless = true;
-      c.present = presentConfigFromEnv();
-    } else if (std::strcmp(present, "passthrough") != 0) {
-      log("RESTYLE_PRESENT=%s is not available in this build; passing the program's rendering through", present);
-    }
-  }
-  c.record = !c.capture.empty() || c.headless || (record && std::strcmp(record, "1") == 0);
+  c.present = presentConfigFromEnv();
+  c.record = !c.capture.empty() || c.present.mode != PresentMode::Passthrough || (record && std::strcmp(record, "1") == 0);
   g->recording.store(c.record, std::memory_order_release);
   ::pthread_atfork(nullptr, nullptr, [] {
     g->forked_child = true;
@@ -279,8 +274,12 @@ void submitFrame(scene::Stream& stream, bool dropped) {
   std::lock_guard lock(gl.mutex);
   stream.frame = gl.next_frame++;
   const Config& c = gl.config;
-  if (c.headless && !gl.capture_done && !dropped && stream.frame >= c.skip) {
-    gl.written = presentHeadless(c.present, stream);
+  if (c.present.mode != PresentMode::Passthrough && !gl.capture_done && !dropped && stream.frame >= c.skip) {
+    FrameTarget target;
+    target.api = uint8_t(t_current ? t_current->api() : Context::Api::Unknown);
+    target.display = t_swap_display;
+    target.drawable = t_swap_drawable;
+    gl.written = presentFrame(c.present, stream, target);
     if (c.frames && gl.written >= c.frames) {
       gl.capture_done = true;
       gl.recording.store(false, std::memory_order_relaxed);
@@ -305,6 +304,11 @@ void submitFrame(scene::Stream& stream, bool dropped) {
     gl.recording.store(false, std::memory_order_relaxed);
     notify("done\n");
   }
+}
+
+void setSwapTarget(void* display, unsigned long drawable) {
+  t_swap_display = display;
+  t_swap_drawable = drawable;
 }
 
 bool finishEndsFrame(const Context& c) {

@@ -22,8 +22,7 @@ struct Config {
   FinishMode finish = FinishMode::Auto;  // RESTYLE_FINISH: does glFinish end a frame
   uint64_t max_frame_vertices = 32'000'000;  // RESTYLE_MAX_VERTICES
   int notify_fd = -1;          // RESTYLE_NOTIFY_FD: told "done" when the capture is written
-  bool headless = false;       // RESTYLE_PRESENT=headless: draw each frame styled into images
-  PresentConfig present;       // the headless presenter's settings (RESTYLE_STYLE, RESTYLE_OUT, ...)
+  PresentConfig present;       // RESTYLE_PRESENT and the presenter's settings (RESTYLE_STYLE, RESTYLE_OUT, ...)
 };
 
 // The configuration, read once at load.
@@ -48,6 +47,10 @@ void contextMadeCurrent(const void* handle, Context::Api api, bool ok);
 // Called by Context::endFrame with the finished frame. dropped: over the
 // size cap (counted, not written).
 void submitFrame(scene::Stream& stream, bool dropped);
+
+// The GLX display and drawable a swap in progress on this thread swaps (set
+// by the glXSwapBuffers hook before the frame ends, cleared after).
+void setSwapTarget(void* display, unsigned long drawable);
 
 // Whether glFinish ends a frame for this context.
 bool finishEndsFrame(const Context& c);

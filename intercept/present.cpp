@@ -4,28 +4,57 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
 #include <filesystem>
 #include <memory>
-#include <nlohmann/json.hpp>
+#include <mutex>
+#include <optional>
 
 #include "intercept/log.h"
 #include "scene/info.h"
+#include "scene/rsf.h"
+#include "styles/style.h"
 #include "vk/restyler.h"
 
 namespace restyle::intercept {
 
 namespace {
 
-struct Headless {
+using Clock = std::chrono::steady_clock;
+
+struct Request {
+  enum Kind { Style, Param, Capture, Enabled, NextStyle } kind;
+  std::string text;
+  std::array<float, 4> value{};
+  int step = 0;
+  bool on = true;
+};
+
+// What other threads may touch: the queue and the status they read.
+struct Shared {
+  std::mutex mutex;
+  std::deque<Request> requests;
+  nlohmann::json status = nlohmann::json::object();
+};
+
+Shared& shared() {
+  static Shared* s = new Shared;  // never destroyed: hooks may run during exit
+  return *s;
+}
+
+struct Presenter {
   std::unique_ptr<vk::Restyler> restyler;
   vk::RenderSettings settings;
   FILE* stats = nullptr;
-  uint64_t seen = 0, written = 0;
-  bool failed = false;
+  uint64_t seen = 0, shown = 0;
+  bool failed = false, enabled = true;
+  std::string style_path, last_error;
   vk::Pixels pixels;
+  Clock::time_point last_frame{};
+  double fps = 0;
 };
 
-Headless* g_headless = nullptr;
+Presenter* g_presenter = nullptr;
 
 const char* env(const char* name) {
   const char* v = std::getenv(name);
@@ -42,22 +71,38 @@ bool parseSize(const std::string& s, uint32_t& w, uint32_t& h) {
   return true;
 }
 
-void fail(Headless& h, const std::string& why) {
-  log("headless: %s; passing the program's rendering through", why.c_str());
-  h.failed = true;
-  h.restyler.reset();
+const char* modeName(PresentMode m) {
+  switch (m) {
+    case PresentMode::Passthrough: return "passthrough";
+    case PresentMode::Headless: return "headless";
+    case PresentMode::Inplace: return "inplace";
+    case PresentMode::Overlay: return "overlay";
+  }
+  return "?";
 }
 
-bool start(Headless& h, const PresentConfig& c) {
-  if (!c.size.empty() && !parseSize(c.size, h.settings.width, h.settings.height)) {
-    fail(h, "RESTYLE_SIZE=" + c.size + ": expected WxH");
+void fail(Presenter& p, const std::string& why) {
+  log("%s; passing the program's rendering through", why.c_str());
+  p.failed = true;
+  p.restyler.reset();
+}
+
+bool start(Presenter& p, const PresentConfig& c) {
+  if (!c.size.empty() && !parseSize(c.size, p.settings.width, p.settings.height)) {
+    fail(p, "RESTYLE_SIZE=" + c.size + ": expected WxH");
     return false;
   }
-  h.settings.msaa = c.msaa == 4 ? 4 : 1;
-  std::error_code ec;
-  std::filesystem::create_directories(c.out_dir, ec);
-  if (ec) {
-    fail(h, "cannot create " + c.out_dir + ": " + ec.message());
+  p.settings.msaa = c.msaa == 4 ? 4 : 1;
+  if (c.mode == PresentMode::Headless) {
+    std::error_code ec;
+    std::filesystem::create_directories(c.out_dir, ec);
+    if (ec) {
+      fail(p, "cannot create " + c.out_dir + ": " + ec.message());
+      return false;
+    }
+  }
+  if (c.fault == "device") {
+    fail(p, "Vulkan: no device (injected by RESTYLE_FAULT=device)");
     return false;
   }
   vk::RestylerOptions ro;
@@ -65,32 +110,120 @@ bool start(Headless& h, const PresentConfig& c) {
   ro.device.validate = c.validate;
   auto r = vk::Restyler::create(ro);
   if (!r) {
-    fail(h, "Vulkan: " + r.error().str());
+    fail(p, "Vulkan: " + r.error().str());
     return false;
   }
-  h.restyler = std::move(*r);
+  p.restyler = std::move(*r);
   std::string error;
-  if (!h.restyler->setStyle(c.style, error)) {
+  if (c.fault == "pipeline" || !p.restyler->setStyle(c.style, error)) {
     // The error is "file:line: message" lines: print them as they are.
+    if (c.fault == "pipeline") error = "pipeline creation failed (injected by RESTYLE_FAULT=pipeline)";
     log("%s", error.c_str());
-    fail(h, "the style does not load");
+    fail(p, "the style " + c.style + " does not load");
     return false;
   }
+  p.style_path = c.style;
   if (!c.stats.empty()) {
-    h.stats = std::fopen(c.stats.c_str(), "we");
-    if (!h.stats) log("headless: cannot write %s: %s", c.stats.c_str(), std::strerror(errno));
+    p.stats = std::fopen(c.stats.c_str(), "we");
+    if (!p.stats) log("cannot write %s: %s", c.stats.c_str(), std::strerror(errno));
   }
-  log("headless: style %s on %s, images in %s", h.restyler->style()->name.c_str(),
-      h.restyler->context().info().name.c_str(), c.out_dir.c_str());
+  log("%s: style %s on %s", modeName(c.mode), p.restyler->style()->name.c_str(),
+      p.restyler->context().info().name.c_str());
   return true;
+}
+
+// Requests queued by other threads, applied here, between frames.
+void applyRequests(Presenter& p, const scene::Stream& stream) {
+  std::deque<Request> todo;
+  {
+    std::lock_guard lock(shared().mutex);
+    todo.swap(shared().requests);
+  }
+  for (Request& r : todo) {
+    std::string error;
+    switch (r.kind) {
+      case Request::Style:
+        if (p.restyler->setStyle(r.text, error)) {
+          p.style_path = r.text;
+          p.last_error.clear();
+          log("style %s", p.restyler->style()->name.c_str());
+        } else {
+          // The last good style keeps running.
+          p.last_error = error;
+          log("%s", error.c_str());
+        }
+        break;
+      case Request::NextStyle: {
+        const auto names = styles::builtinStyleNames();
+        const std::string now = p.restyler->style()->name;
+        size_t i = 0;
+        while (i < names.size() && names[i] != now) ++i;
+        const size_t n = names.size();
+        const size_t next = i == n ? 0 : (i + n + size_t(r.step % int(n) + int(n))) % n;
+        if (p.restyler->setStyle(names[next], error)) p.style_path = names[next];
+        else p.last_error = error;
+        break;
+      }
+      case Request::Param:
+        if (!p.restyler->renderer().setParam(r.text, r.value)) {
+          p.last_error = "the style has no param '" + r.text + "'";
+          log("%s", p.last_error.c_str());
+        }
+        break;
+      case Request::Capture: {
+        scene::CaptureWriter w;
+        if (!w.open(r.text, error) || !w.append(stream, error) || !w.finish(error)) {
+          p.last_error = "capture: " + error;
+          log("%s", p.last_error.c_str());
+        } else {
+          log("captured frame %llu to %s", static_cast<unsigned long long>(stream.frame), r.text.c_str());
+        }
+        break;
+      }
+      case Request::Enabled:
+        p.enabled = r.on;
+        break;
+    }
+  }
+}
+
+void publishStatus(const Presenter& p, const PresentConfig& c, const nlohmann::json* frame) {
+  nlohmann::json s = {{"mode", modeName(c.mode)},
+                      {"enabled", p.enabled && !p.failed},
+                      {"failed", p.failed},
+                      {"frames", p.seen},
+                      {"shown", p.shown},
+                      {"fps", p.fps},
+                      {"last_error", p.last_error}};
+  if (p.restyler && p.restyler->style()) {
+    s["style"] = p.restyler->style()->name;
+    s["style_file"] = p.restyler->style()->file;
+    nlohmann::json params = nlohmann::json::object();
+    for (const auto& prm : p.restyler->style()->params) params[prm.name] = prm.value;
+    s["params"] = params;
+  }
+  std::lock_guard lock(shared().mutex);
+  if (frame) s["frame"] = *frame;
+  else if (shared().status.contains("frame")) s["frame"] = shared().status["frame"];
+  shared().status = std::move(s);
+}
+
+void push(Request r) {
+  std::lock_guard lock(shared().mutex);
+  shared().requests.push_back(std::move(r));
 }
 
 }  // namespace
 
 PresentConfig presentConfigFromEnv() {
   PresentConfig c;
-  if (const char* v = env("RESTYLE_STYLE")) c.style = v;
-  else c.style = "passthrough";
+  if (const char* v = env("RESTYLE_PRESENT")) {
+    if (!std::strcmp(v, "headless")) c.mode = PresentMode::Headless;
+    else if (!std::strcmp(v, "inplace")) c.mode = PresentMode::Inplace;
+    else if (!std::strcmp(v, "overlay")) c.mode = PresentMode::Overlay;
+    else if (std::strcmp(v, "passthrough") != 0) log("RESTYLE_PRESENT=%s: unknown mode; passing the program's rendering through", v);
+  }
+  c.style = env("RESTYLE_STYLE") ? env("RESTYLE_STYLE") : "passthrough";
   c.out_dir = env("RESTYLE_OUT") ? env("RESTYLE_OUT") : "restyle-out";
   if (const char* v = env("RESTYLE_STATS")) c.stats = v;
   if (const char* v = env("RESTYLE_SIZE")) c.size = v;
@@ -98,54 +231,106 @@ PresentConfig presentConfigFromEnv() {
   if (const char* v = env("RESTYLE_MSAA")) c.msaa = uint32_t(std::strtoul(v, nullptr, 10));
   if (const char* v = env("RESTYLE_EVERY")) c.every = std::max<uint64_t>(1, std::strtoull(v, nullptr, 10));
   if (const char* v = env("RESTYLE_VALIDATE")) c.validate = std::strcmp(v, "1") == 0;
+  if (const char* v = env("RESTYLE_WATCH")) c.watch = std::strcmp(v, "1") == 0;
+  if (const char* v = env("RESTYLE_FAULT")) c.fault = v;
   return c;
 }
 
-uint64_t presentHeadless(const PresentConfig& c, const scene::Stream& stream) noexcept try {
-  if (!g_headless) {
-    g_headless = new Headless;  // kept for the process's life, as the layer's other state
-    start(*g_headless, c);
+void requestStyle(const std::string& s) { push({Request::Style, s}); }
+void requestParam(const std::string& name, const std::array<float, 4>& v) {
+  Request r{Request::Param, name};
+  r.value = v;
+  push(std::move(r));
+}
+void requestCapture(const std::string& path) { push({Request::Capture, path}); }
+void requestEnabled(bool on) {
+  Request r{Request::Enabled};
+  r.on = on;
+  push(std::move(r));
+}
+void requestNextStyle(int step) {
+  Request r{Request::NextStyle};
+  r.step = step;
+  push(std::move(r));
+}
+
+nlohmann::json presentStatus() {
+  std::lock_guard lock(shared().mutex);
+  return shared().status;
+}
+
+uint64_t presentFrame(const PresentConfig& c, const scene::Stream& stream, const FrameTarget& target) noexcept try {
+  if (c.mode == PresentMode::Passthrough) return 0;
+  if (!g_presenter) {
+    g_presenter = new Presenter;  // kept for the process's life, as the layer's other state
+    start(*g_presenter, c);
   }
-  Headless& h = *g_headless;
-  if (h.failed) return h.written;
-  if (h.seen++ % c.every != 0) return h.written;
+  Presenter& p = *g_presenter;
+  if (p.failed) return p.shown;
+  applyRequests(p, stream);
+  const auto now = Clock::now();
+  if (p.seen > 0) {
+    const double dt = std::chrono::duration<double>(now - p.last_frame).count();
+    if (dt > 0) p.fps = p.fps == 0 ? 1.0 / dt : 0.9 * p.fps + 0.1 / dt;
+  }
+  p.last_frame = now;
+  if (!p.enabled || p.seen++ % c.every != 0) {
+    publishStatus(p, c, nullptr);
+    return p.shown;
+  }
   vk::FrameTimes times;
-  h.settings.frame = stream.frame;
-  const auto t0 = std::chrono::steady_clock::now();
-  auto st = h.restyler->render(stream, h.settings, h.pixels, &times);
+  p.settings.frame = stream.frame;
+  const auto t0 = Clock::now();
+  if (c.fault == "render") {
+    fail(p, "render: device lost (injected by RESTYLE_FAULT=render)");
+    return p.shown;
+  }
+  auto st = p.restyler->render(stream, p.settings, p.pixels, &times);
   if (!st) {
-    fail(h, "render: " + st.error().str());
-    return h.written;
+    fail(p, "render: " + st.error().str());
+    return p.shown;
   }
-  char name[32];
-  std::snprintf(name, sizeof name, "frame-%05llu.png", static_cast<unsigned long long>(h.written));
-  std::string error;
-  if (!vk::writePng((std::filesystem::path(c.out_dir) / name).string(), h.pixels, error)) {
-    fail(h, error);
-    return h.written;
+  std::string error, image;
+  bool ok = true;
+  switch (c.mode) {
+    case PresentMode::Headless: {
+      char name[32];
+      std::snprintf(name, sizeof name, "frame-%05llu.png", static_cast<unsigned long long>(p.shown));
+      image = name;
+      ok = vk::writePng((std::filesystem::path(c.out_dir) / name).string(), p.pixels, error);
+      break;
+    }
+    case PresentMode::Inplace: ok = showInplace(p.pixels, target, error); break;
+    case PresentMode::Overlay: ok = showOverlay(p.pixels, target, error); break;
+    case PresentMode::Passthrough: break;
   }
-  h.written++;
-  if (h.stats) {
-    nlohmann::json j = scene::frameJson(stream, h.restyler->frame());
-    j["image"] = name;
-    j["style"] = h.restyler->style()->name;
-    j["render_ms"] = {{"build", times.build_ms},
-                      {"buffers", times.buffers_ms},
-                      {"upload", times.render.upload_ms},
-                      {"draw", times.render.draw_ms},
-                      {"readback", times.render.readback_ms},
-                      {"total", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count()}};
-    j.erase("transforms");
-    j.erase("batch_list");
-    std::fprintf(h.stats, "%s\n", j.dump().c_str());
-    std::fflush(h.stats);
+  if (!ok) {
+    fail(p, std::string(modeName(c.mode)) + ": " + error);
+    return p.shown;
   }
-  if (c.validate && h.restyler->context().validationMessages())
-    log("headless: %u Vulkan validation messages so far", h.restyler->context().validationMessages());
-  return h.written;
+  p.shown++;
+  nlohmann::json j = scene::frameJson(stream, p.restyler->frame());
+  j.erase("transforms");
+  j.erase("batch_list");
+  j["style"] = p.restyler->style()->name;
+  if (!image.empty()) j["image"] = image;
+  j["render_ms"] = {{"build", times.build_ms},
+                    {"buffers", times.buffers_ms},
+                    {"upload", times.render.upload_ms},
+                    {"draw", times.render.draw_ms},
+                    {"readback", times.render.readback_ms},
+                    {"total", std::chrono::duration<double, std::milli>(Clock::now() - t0).count()}};
+  if (p.stats) {
+    std::fprintf(p.stats, "%s\n", j.dump().c_str());
+    std::fflush(p.stats);
+  }
+  publishStatus(p, c, &j);
+  if (c.validate && p.restyler->context().validationMessages())
+    log("%u Vulkan validation messages so far", p.restyler->context().validationMessages());
+  return p.shown;
 } catch (...) {
-  if (g_headless) fail(*g_headless, "internal error");
-  return g_headless ? g_headless->written : 0;
+  if (g_presenter) fail(*g_presenter, "internal error in the presenter");
+  return g_presenter ? g_presenter->shown : 0;
 }
 
 }  // namespace restyle::intercept

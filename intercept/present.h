@@ -1,36 +1,78 @@
-// Showing styled frames from inside the program's process. This build has
-// the headless presenter: each finished frame is rebuilt with the active
-// style's needs, drawn with Vulkan and written as DIR/frame-NNNNN.png, with
-// one line of statistics per frame in a JSON-lines file when asked.
+// Showing styled frames from inside the program's process.
 //
-// Any failure (no Vulkan device, a style that does not load, a render
-// error) logs one "restyle:" line and turns the presenter off; the program
-// keeps drawing its own image.
+// Every finished frame goes to presentFrame(): it is rebuilt with the active
+// style's needs, drawn with Vulkan, and shown the way the present mode says:
+// headless (DIR/frame-NNNNN.png, with a JSON line of statistics per image
+// when asked), inplace (into the program's own back buffer before the real
+// swap: inplace.cpp) or overlay (a window kept over the program's:
+// overlay.cpp). Requests from other threads (the control socket, the style
+// watcher, the overlay's keys) are queued and applied at the next frame
+// boundary, on the frame's thread.
+//
+// Any failure (no Vulkan device, a style that does not load at start, a
+// render error, an exception) logs one "restyle:" line and turns the
+// presenter off: the program keeps drawing its own image. A style that
+// fails to load later (a switch, a hot reload) logs its "file:line:
+// message" and the last good style keeps running.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "scene/stream.h"
 
+namespace restyle::vk {
+struct Pixels;
+}
+
 namespace restyle::intercept {
 
+enum class PresentMode : uint8_t { Passthrough, Headless, Inplace, Overlay };
+
 struct PresentConfig {
+  PresentMode mode = PresentMode::Passthrough;  // RESTYLE_PRESENT
   std::string style;        // RESTYLE_STYLE: a built-in name or a style file
-  std::string out_dir;      // RESTYLE_OUT
+  std::string out_dir;      // RESTYLE_OUT (headless)
   std::string stats;        // RESTYLE_STATS: JSON lines, one per frame drawn
   std::string size;         // RESTYLE_SIZE: WxH (default: the program's window)
   std::string device;       // RESTYLE_DEVICE
   uint32_t msaa = 1;        // RESTYLE_MSAA
   uint64_t every = 1;       // RESTYLE_EVERY: draw every K-th frame
   bool validate = false;    // RESTYLE_VALIDATE=1
+  bool watch = false;       // RESTYLE_WATCH=1: reload the style when its files change
+  std::string fault;        // RESTYLE_FAULT: injected failure (tests): device, pipeline, render
 };
 
-// Reads the RESTYLE_* variables of the headless presenter.
+// Reads the RESTYLE_* variables of the presenter.
 PresentConfig presentConfigFromEnv();
 
-// Draws one finished frame; returns the number of images written so far.
-// Called with the layer's lock held, on the thread that ended the frame.
-uint64_t presentHeadless(const PresentConfig& config, const scene::Stream& stream) noexcept;
+// Where the frame was drawn, for the modes that show the styled image there.
+struct FrameTarget {
+  uint8_t api = 0;             // Context::Api
+  void* display = nullptr;     // GLX: the Display*
+  unsigned long drawable = 0;  // GLX: the GLXDrawable swapped
+};
+
+// Draws one finished frame; returns the number of images shown so far.
+// Called with the layer's lock held, on the thread that ended the frame,
+// before the real swap (or glFinish).
+uint64_t presentFrame(const PresentConfig& config, const scene::Stream& stream, const FrameTarget& target) noexcept;
+
+// Requests, from any thread; applied at the next frame boundary.
+void requestStyle(const std::string& name_or_path);
+void requestParam(const std::string& name, const std::array<float, 4>& value);
+void requestCapture(const std::string& path);  // the next frame's Stream as an .rsf
+void requestEnabled(bool on);                  // restyle on, or the program's own image
+void requestNextStyle(int step);               // through the built-in styles
+// The presenter's state as JSON: style, enabled, frames, fps, the last
+// frame's info fields and times, the last error.
+nlohmann::json presentStatus();
+
+// Output of the inplace and overlay modes (inplace.cpp, overlay.cpp): false
+// with a reason when the image could not be shown.
+bool showInplace(const vk::Pixels& pixels, const FrameTarget& target, std::string& error);
+bool showOverlay(const vk::Pixels& pixels, const FrameTarget& target, std::string& error);
 
 }  // namespace restyle::intercept
