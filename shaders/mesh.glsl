@@ -45,9 +45,10 @@ void main() {
   gl_PointSize = max(1.0, rsProgramPointSize(b));
 #endif
 #ifdef RS_FIXED_FUNCTION
-  RsState st = rs_states[rs_batches[b].info.x];
+  uint st = rs_batches[b].info.x;
   rs_lit_front = rsLighting(st, v.position.xyz, v.normal.xyz, v.color, false);
-  rs_lit_back = (st.flags.z & RS_STATE_TWO_SIDE) != 0u ? rsLighting(st, v.position.xyz, v.normal.xyz, v.color, true) : rs_lit_front;
+  rs_lit_back = (rs_states[st].flags.z & RS_STATE_TWO_SIDE) != 0u ? rsLighting(st, v.position.xyz, v.normal.xyz, v.color, true)
+                                                                 : rs_lit_front;
   rs_lit_front_flat = rs_lit_front;
   rs_lit_back_flat = rs_lit_back;
 #endif

@@ -62,12 +62,12 @@ vec3 rsViewDir(vec3 eye, uint b) { return rsOrthographic(b) ? vec3(0.0, 0.0, 1.0
 // GL's viewport and depth-range transform of batch b, expressed on clip
 // coordinates (so clipping stays exact): clip space of the batch -> clip
 // space of the whole target, where the program's window fills the target.
-vec4 rsToTarget(vec4 clip, RsBatch b) {
+vec4 rsToTarget(vec4 clip, vec4 viewport, vec4 depth_range) {
   vec2 win = rs.window.xy;
-  vec2 s = b.viewport.zw / win;
-  vec2 o = (2.0 * b.viewport.xy + b.viewport.zw) / win - 1.0;
-  float zs = 0.5 * (b.depth_range.y - b.depth_range.x);
-  float zo = 0.5 * (b.depth_range.y + b.depth_range.x);
+  vec2 s = viewport.zw / win;
+  vec2 o = (2.0 * viewport.xy + viewport.zw) / win - 1.0;
+  float zs = 0.5 * (depth_range.y - depth_range.x);
+  float zo = 0.5 * (depth_range.y + depth_range.x);
   return vec4(clip.xy * s + o * clip.w, clip.z * zs + zo * clip.w, clip.w);
 }
 
@@ -76,6 +76,8 @@ float rsPixelScale() { return rs.target.y / rs.window.y; }
 // The program's glLineWidth / glPointSize for batch b, in target pixels.
 float rsProgramLineWidth(uint b) { return rs_states[rs_batches[b].info.x].sizes.x * rsPixelScale(); }
 float rsProgramPointSize(uint b) { return rs_states[rs_batches[b].info.x].sizes.y * rsPixelScale(); }
+
+vec4 rsToTarget(vec4 clip, RsBatch b) { return rsToTarget(clip, b.viewport, b.depth_range); }
 
 // Target clip coordinates -> pixels (x right, y up as in GL) and back.
 vec2 rsToPixels(vec4 p) { return (p.xy / p.w * 0.5 + 0.5) * rs.target.xy; }
@@ -93,15 +95,14 @@ out gl_PerVertex {
 // The position of an eye-space point of batch b in the target, with GL's
 // six view-volume planes as clip distances and the pass's depth bias.
 vec4 rsPosition(vec3 eye, uint b) {
-  RsBatch bt = rs_batches[b];
-  vec4 clip = bt.projection * vec4(eye, 1.0);
+  vec4 clip = rs_batches[b].projection * vec4(eye, 1.0);
   gl_ClipDistance[0] = clip.w + clip.x;
   gl_ClipDistance[1] = clip.w - clip.x;
   gl_ClipDistance[2] = clip.w + clip.y;
   gl_ClipDistance[3] = clip.w - clip.y;
   gl_ClipDistance[4] = clip.w + clip.z;  // the near plane
   gl_ClipDistance[5] = clip.w - clip.z;
-  vec4 p = rsToTarget(clip, bt);
+  vec4 p = rsToTarget(clip, rs_batches[b].viewport, rs_batches[b].depth_range);
   p.z -= rs_pass.depth_bias * p.w;
   return p;
 }
@@ -114,50 +115,60 @@ uint rsEdgeEndVertex(uint e) {
   return (gl_VertexIndex & 1) == 0 ? ed.info.x : ed.info.y;
 }
 
-// GL fixed-function lighting of one vertex (OpenGL 2.1 §2.14.1), for the
-// front face (back = false) or the back face. color is the vertex colour
-// (colour material).
-vec4 rsLighting(RsState st, vec3 eye, vec3 n, vec4 color, bool back) {
-  if ((st.flags.x & RS_ENABLE_LIGHTING) == 0u) return color;
+// GL fixed-function lighting of one vertex (OpenGL 2.1 §2.14.1) under
+// state s, for the front face (back = false) or the back face. color is the
+// vertex colour (colour material). Reads the state buffer field by field:
+// copying a whole RsState per vertex costs lavapipe dearly.
+vec4 rsLighting(uint s, vec3 eye, vec3 n, vec4 color, bool back) {
+  uvec4 flags = rs_states[s].flags;
+  if ((flags.x & RS_ENABLE_LIGHTING) == 0u) return color;
   uint side = back ? 1u : 0u;
-  RsMaterial m = st.material[side];
-  uint cm = st.color_material.x;
+  vec4 m_ambient = rs_states[s].material[side].ambient;
+  vec4 m_diffuse = rs_states[s].material[side].diffuse;
+  vec4 m_specular = rs_states[s].material[side].specular;
+  vec4 m_emission = rs_states[s].material[side].emission;
+  float shininess = rs_states[s].material[side].shininess.x;
+  uint cm = rs_states[s].color_material.x;
   if ((cm & (back ? RS_CM_BACK : RS_CM_FRONT)) != 0u) {
-    if ((cm & RS_CM_AMBIENT) != 0u) m.ambient = color;
-    if ((cm & RS_CM_DIFFUSE) != 0u) m.diffuse = color;
-    if ((cm & RS_CM_SPECULAR) != 0u) m.specular = color;
-    if ((cm & RS_CM_EMISSION) != 0u) m.emission = color;
+    if ((cm & RS_CM_AMBIENT) != 0u) m_ambient = color;
+    if ((cm & RS_CM_DIFFUSE) != 0u) m_diffuse = color;
+    if ((cm & RS_CM_SPECULAR) != 0u) m_specular = color;
+    if ((cm & RS_CM_EMISSION) != 0u) m_emission = color;
   }
   if (back) n = -n;
-  vec3 c = m.emission.rgb + m.ambient.rgb * st.light_model_ambient.rgb;
-  vec3 v = (st.flags.z & RS_STATE_LOCAL_VIEWER) != 0u ? normalize(-eye) : vec3(0.0, 0.0, 1.0);
-  for (int i = 0; i < 8; ++i) {
-    if ((st.flags.y & (1u << uint(i))) == 0u) continue;
-    RsLight l = st.lights[i];
+  vec3 c = m_emission.rgb + m_ambient.rgb * rs_states[s].light_model_ambient.rgb;
+  vec3 v = (flags.z & RS_STATE_LOCAL_VIEWER) != 0u ? normalize(-eye) : vec3(0.0, 0.0, 1.0);
+  uint lights = flags.y;
+  while (lights != 0u) {
+    int i = findLSB(lights);
+    lights &= lights - 1u;
+    vec4 position = rs_states[s].lights[i].position;
     vec3 L;
     float att = 1.0;
-    if (l.position.w != 0.0) {
-      vec3 d = l.position.xyz / l.position.w - eye;
+    if (position.w != 0.0) {
+      vec4 attenuation = rs_states[s].lights[i].attenuation;
+      vec4 spot = rs_states[s].lights[i].spot;
+      vec3 d = position.xyz / position.w - eye;
       float dist = length(d);
       L = d / max(dist, 1e-20);
-      att = 1.0 / max(l.attenuation.x + l.attenuation.y * dist + l.attenuation.z * dist * dist, 1e-20);
-      if (l.spot.w > -1.5) {
-        float sd = dot(-L, normalize(l.spot.xyz));
-        att *= sd < l.spot.w ? 0.0 : pow(max(sd, 0.0), l.attenuation.w);
+      att = 1.0 / max(attenuation.x + attenuation.y * dist + attenuation.z * dist * dist, 1e-20);
+      if (spot.w > -1.5) {
+        float sd = dot(-L, normalize(spot.xyz));
+        att *= sd < spot.w ? 0.0 : pow(max(sd, 0.0), attenuation.w);
       }
     } else {
-      L = normalize(l.position.xyz);
+      L = normalize(position.xyz);
     }
     float ndl = max(dot(n, L), 0.0);
-    vec3 term = m.ambient.rgb * l.ambient.rgb + ndl * m.diffuse.rgb * l.diffuse.rgb;
+    vec3 term = m_ambient.rgb * rs_states[s].lights[i].ambient.rgb + ndl * m_diffuse.rgb * rs_states[s].lights[i].diffuse.rgb;
     if (ndl > 0.0) {
       vec3 h = normalize(L + v);
       float ndh = max(dot(n, h), 0.0);
-      term += (m.shininess.x > 0.0 ? pow(ndh, m.shininess.x) : 1.0) * m.specular.rgb * l.specular.rgb;
+      term += (shininess > 0.0 ? pow(ndh, shininess) : 1.0) * m_specular.rgb * rs_states[s].lights[i].specular.rgb;
     }
     c += att * term;
   }
-  return vec4(clamp(c, 0.0, 1.0), m.diffuse.a);
+  return vec4(clamp(c, 0.0, 1.0), m_diffuse.a);
 }
 #endif
 
@@ -258,10 +269,10 @@ bool rsFrontFacing(uint b) {
   return gl_FrontFacing != cw;
 }
 bool rsProgramCulled(uint b) {
-  RsState st = rs_states[rs_batches[b].info.x];
-  if ((st.flags.x & RS_ENABLE_CULL_FACE) == 0u) return false;
+  uvec4 flags = rs_states[rs_batches[b].info.x].flags;
+  if ((flags.x & RS_ENABLE_CULL_FACE) == 0u) return false;
   bool front = rsFrontFacing(b);
-  return front ? (st.flags.z & RS_STATE_CULL_FRONT) != 0u : (st.flags.z & RS_STATE_CULL_BACK) != 0u;
+  return front ? (flags.z & RS_STATE_CULL_FRONT) != 0u : (flags.z & RS_STATE_CULL_BACK) != 0u;
 }
 bool rsPassCulled(uint b) {
   if (rs_pass.cull == 0u) return false;

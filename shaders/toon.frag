@@ -21,12 +21,14 @@ layout(location = 0) out vec4 out_color;
 
 // The colour GL would take as this fragment's diffuse material.
 vec4 baseColor() {
-  RsState st = rs_states[rs_batches[rs_batch].info.x];
-  if ((st.flags.x & RS_ENABLE_LIGHTING) == 0u) return rs_color;
-  bool back = !rsFrontFacing(rs_batch) && (st.flags.z & RS_STATE_TWO_SIDE) != 0u;
-  uint cm = st.color_material.x;
+  // Field by field: a whole RsState copied per fragment is slow on lavapipe.
+  uint st = rs_batches[rs_batch].info.x;
+  uvec4 flags = rs_states[st].flags;
+  if ((flags.x & RS_ENABLE_LIGHTING) == 0u) return rs_color;
+  bool back = !rsFrontFacing(rs_batch) && (flags.z & RS_STATE_TWO_SIDE) != 0u;
+  uint cm = rs_states[st].color_material.x;
   if ((cm & RS_CM_DIFFUSE) != 0u && (cm & (back ? RS_CM_BACK : RS_CM_FRONT)) != 0u) return rs_color;
-  return st.material[back ? 1 : 0].diffuse;
+  return rs_states[st].material[back ? 1 : 0].diffuse;
 }
 
 void main() {
