@@ -22,9 +22,10 @@
 //
 // Usage: restyle_bench_reconstruct [--sizes 10000,100000,1000000] [--reps N]
 //          [--soups exact,perturbed] [--normals] [--malloc tuned|default]
-//          [--only b|c|locations|all] [--quiet]
+//          [--only b|c|locations|all [--cold]] [--quiet]
 // --only runs one restyle build in a loop (no meshoptimizer, no checks), for
-// perf/callgrind.
+// perf/callgrind; --cold overwrites 96 MiB between builds, as the other
+// work of a real frame (or of the full benchmark) leaves the caches.
 #include <malloc.h>
 #include <meshoptimizer.h>
 #include <sys/resource.h>
@@ -338,7 +339,7 @@ void usage() {
   std::fprintf(stderr,
                "usage: restyle_bench_reconstruct [--sizes 10000,100000,1000000] [--reps N]\n"
                "         [--soups exact,perturbed] [--normals] [--malloc tuned|default]\n"
-               "         [--only b|c|locations|all] [--quiet]\n");
+               "         [--only b|c|locations|all [--cold]] [--quiet]\n");
   std::exit(2);
 }
 
@@ -369,7 +370,7 @@ void checkFrameAgainst(const char* what, const Frame& f, const Soup& s, const Re
 int main(int argc, char** argv) {
   std::vector<uint64_t> sizes{10000, 100000, 1000000};
   int reps = 7;
-  bool normals = false, quiet = false, tuned = true;
+  bool normals = false, quiet = false, tuned = true, cold = false;
   std::vector<std::string> soups{"exact", "perturbed"};
   std::string only;
   for (int i = 1; i < argc; ++i) {
@@ -382,6 +383,7 @@ int main(int argc, char** argv) {
     else if (a == "--reps") reps = std::max(1, std::atoi(next().c_str()));
     else if (a == "--normals") normals = true;
     else if (a == "--quiet") quiet = true;
+    else if (a == "--cold") cold = true;
     else if (a == "--only") only = next();
     else if (a == "--malloc") {
       std::string m = next();
@@ -430,10 +432,31 @@ int main(int argc, char** argv) {
       FrameCache* cp = only == "c" ? &cache : nullptr;
       buildFrame(s.stream, o, f, cp);
       Times t;
-      for (int r = 0; r < reps; ++r) t.ms.push_back(timeMs([&] { buildFrame(s.stream, o, f, cp); }));
+      std::vector<std::string> names;
+      std::vector<Times> steps;
+      Times cpu;  // user + system time of the process (both threads), not counting time waiting for a core
+      auto cpuMs = [] {
+        rusage u{};
+        getrusage(RUSAGE_SELF, &u);
+        return (u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-3;
+      };
+      std::vector<uint8_t> thrash(cold ? size_t(96) << 20 : 0);
+      for (int r = 0; r < reps; ++r) {
+        if (cold) std::memset(thrash.data(), r, thrash.size());  // caches as cold as other work leaves them
+        const double c0 = cpuMs();
+        t.ms.push_back(timeMs([&] { buildFrame(s.stream, o, f, cp); }));
+        cpu.ms.push_back(cpuMs() - c0);
+        for (const StepTime& st : f.times) {
+          size_t k = std::find(names.begin(), names.end(), st.step) - names.begin();
+          if (k == names.size()) names.push_back(st.step), steps.emplace_back();
+          steps[k].ms.push_back(st.ms);
+        }
+      }
       std::printf("%s %s %s triangles: best/median %s ms (%.1f ns per corner at the median)\n", only.c_str(),
                   s.name.c_str(), fmtCount(s.triangles).c_str(), fmtMs(t).c_str(), t.median() * 1e6 / (s.triangles * 3));
-      for (const StepTime& st : f.times) std::printf("  %-20s %.3f ms\n", st.step.c_str(), st.ms);
+      std::printf("  %-20s best / median %s ms\n", "(cpu time)", fmtMs(cpu).c_str());
+      for (size_t k = 0; k < names.size(); ++k)
+        std::printf("  %-20s best / median %s ms\n", names[k].c_str(), fmtMs(steps[k]).c_str());
     }
     return 0;
   }

@@ -1,493 +1,42 @@
 // Scene reconstruction: a Stream to a Frame (HijackGL §3: welded locations,
 // edges with their faces, silhouettes and creases; Mohr & Gleicher §3).
 //
-// The work is split by object (a run of batches under one modelview and
-// projection). Each object's object-space mesh (welded locations, vertices,
-// primitives, edges with their faces, face normals) depends only on its
-// data, so it is cached across frames; only the matrices and the view-
-// dependent flags are redone per frame. Objects are then joined in eye
-// space at their open locations (those on a boundary edge, a line or a
-// point): a cube drawn as six quads under six matrices becomes one closed
-// mesh of 8 locations.
+// The work is split by range (a run of batches under one modelview and
+// projection). Each range's object-space mesh (objects.cpp: locations
+// welded in object space, vertices, primitives, and edges with their faces)
+// depends only on its data, so the FrameCache keeps it across frames.
+//
+// Per frame the meshes' locations go to eye space, where they weld across
+// ranges (a cube drawn as six quads under six matrices becomes one closed
+// mesh of 8 locations). A range whose eye-space bounding box, grown by the
+// tolerance, meets no other range's of its projection, and whose modelview
+// provably keeps its locations more than the tolerance apart, cannot weld
+// with anything: its locations, vertices, triangles and edges are its
+// mesh's, renumbered, exactly what the full weld would give. Only the other
+// ranges go through the eye-space weld and have their edges rebuilt. Then
+// the view-dependent steps (view.cpp).
+//
+// With a cache, the working arrays of the last frame are kept (FrameWork):
+// building into the same Frame again keeps everything when nothing changed,
+// and the topology when only the matrices did.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <unordered_map>
 
-#include "scene/frame.h"
-#include "scene/weld.h"
+#include "scene/build_internal.h"
 
 namespace restyle::scene {
-
-// ---------------------------------------------------------------------------
-// Needs.
-
-namespace {
-constexpr const char* kNeedNames[kNeedCount] = {"locations", "edges",         "face_normals",
-                                                "silhouettes", "creases",      "vertex_normals",
-                                                "smooth_normals", "screen",    "objects"};
-}
-
-const char* needName(uint32_t bit_index) { return bit_index < kNeedCount ? kNeedNames[bit_index] : "?"; }
-
-uint32_t closeNeeds(uint32_t n) {
-  n |= kNeedLocations;
-  if (n & (kNeedSilhouettes | kNeedCreases)) n |= kNeedEdges | kNeedFaceNormals;
-  if (n & kNeedSmoothNormals) n |= kNeedFaceNormals;
-  return n & kNeedAll;
-}
-
-bool parseNeeds(const std::string& list, uint32_t& needs, std::string& error) {
-  needs = 0;
-  size_t at = 0;
-  while (at <= list.size()) {
-    const size_t comma = std::min(list.find(',', at), list.size());
-    const std::string name = list.substr(at, comma - at);
-    at = comma + 1;
-    if (name.empty()) continue;
-    if (name == "all") { needs |= kNeedAll; continue; }
-    uint32_t k = 0;
-    while (k < kNeedCount && name != kNeedNames[k]) ++k;
-    if (k == kNeedCount) {
-      error = "unknown need '" + name + "' (known: all";
-      for (const char* n : kNeedNames) error += std::string(", ") + n;
-      error += ")";
-      return false;
-    }
-    needs |= 1u << k;
-  }
-  needs = closeNeeds(needs);
-  return true;
-}
-
-void Frame::clear() {
-  computed = 0;
-  times.clear();
-  locations.clear();
-  vertices.clear();
-  normals.clear();
-  colors.clear();
-  texcoords.clear();
-  triangles.clear();
-  segments.clear();
-  points.clear();
-  degenerate = dropped = 0;
-  edges.clear();
-  edge_faces.clear();
-  boundary = nonmanifold = silhouettes = creases = 0;
-  face_normals.clear();
-  corner_normals.clear();
-  screen.clear();
-  objects.clear();
-  cache_hits = 0;
-}
-
-// ---------------------------------------------------------------------------
-// The cached object-space mesh.
-
-struct FrameCache::Mesh {
-  uint64_t fingerprint = 0;  // of the object-space data: the object's id
-  // Per Stream vertex of the object's batches, in order: its local vertex
-  // (kNone when its position is not finite).
-  std::vector<uint32_t> stream_vertex;
-  // Local vertices: a local location and the Stream vertex holding its
-  // attribute values (batch index relative to the object, vertex in batch).
-  std::vector<uint32_t> vertex_location;
-  std::vector<std::array<uint32_t, 2>> vertex_source;
-  std::vector<uint64_t> vertex_attributes;  // hash of the attribute values
-  // Local locations, object space (x/w, y/w, z/w), welded in object space.
-  std::vector<std::array<double, 3>> positions;
-  std::vector<std::array<uint32_t, 3>> triangles;  // local vertices
-  std::vector<std::array<uint32_t, 2>> segments;
-  std::vector<uint32_t> points;
-  uint64_t dropped = 0;
-
-  size_t bytes() const {
-    return stream_vertex.size() * 4 + vertex_location.size() * 20 + positions.size() * 24 + triangles.size() * 12 +
-           segments.size() * 8 + points.size() * 4 + sizeof(Mesh);
-  }
-};
-
-void FrameCache::clear() {
-  lru_.clear();
-  map_.clear();
-  bytes_ = 0;
-}
-
-std::shared_ptr<const FrameCache::Mesh> FrameCache::find(uint64_t key) {
-  auto it = map_.find(key);
-  if (it == map_.end()) return nullptr;
-  lru_.splice(lru_.begin(), lru_, it->second.first);
-  return it->second.second;
-}
-
-// Evicted meshes stay alive while a frame being built holds them.
-std::shared_ptr<const FrameCache::Mesh> FrameCache::insert(uint64_t key, Mesh&& mesh) {
-  auto m = std::make_shared<Mesh>(std::move(mesh));
-  const size_t b = m->bytes();
-  if (auto it = map_.find(key); it != map_.end()) {
-    bytes_ -= it->second.second->bytes();
-    lru_.erase(it->second.first);
-    map_.erase(it);
-  }
-  lru_.push_front(key);
-  map_[key] = {lru_.begin(), m};
-  bytes_ += b;
-  // Drop the least recently used, but never the entry just inserted (the
-  // frame being built holds it).
-  while (bytes_ > max_bytes_ && lru_.size() > 1) {
-    const uint64_t victim = lru_.back();
-    auto it = map_.find(victim);
-    bytes_ -= it->second.second->bytes();
-    map_.erase(it);
-    lru_.pop_back();
-  }
-  return m;
-}
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-using D3 = std::array<double, 3>;
 
-D3 sub(const D3& a, const D3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-D3 cross(const D3& a, const D3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double dot(const D3& a, const D3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-double length(const D3& a) { return std::sqrt(dot(a, a)); }
-D3 normalized(const D3& a) {
-  const double l = length(a);
-  if (!(l > 0) || !std::isfinite(l)) return {0, 0, 0};
-  return {a[0] / l, a[1] / l, a[2] / l};
-}
-std::array<float, 3> toFloat(const D3& a) { return {float(a[0]), float(a[1]), float(a[2])}; }
-D3 toDouble(const std::array<float, 3>& a) { return {a[0], a[1], a[2]}; }
-
-// Upper 3x3 of a column-major 4x4: m(r, c) = a[c * 4 + r].
-struct M3 {
-  double m[3][3];
-  D3 apply(const D3& v) const {
-    return {m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2], m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
-            m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2]};
-  }
-};
-M3 upper(const std::array<float, 16>& a) {
-  M3 r;
-  for (int row = 0; row < 3; ++row)
-    for (int c = 0; c < 3; ++c) r.m[row][c] = a[c * 4 + row];
-  return r;
-}
-// The cofactor matrix: transforms cross products (and so normals) exactly,
-// defined even for singular matrices.
-M3 cofactor(const M3& a) {
-  const auto& m = a.m;
-  M3 c;
-  c.m[0][0] = m[1][1] * m[2][2] - m[1][2] * m[2][1];
-  c.m[0][1] = m[1][2] * m[2][0] - m[1][0] * m[2][2];
-  c.m[0][2] = m[1][0] * m[2][1] - m[1][1] * m[2][0];
-  c.m[1][0] = m[0][2] * m[2][1] - m[0][1] * m[2][2];
-  c.m[1][1] = m[0][0] * m[2][2] - m[0][2] * m[2][0];
-  c.m[1][2] = m[0][1] * m[2][0] - m[0][0] * m[2][1];
-  c.m[2][0] = m[0][1] * m[1][2] - m[0][2] * m[1][1];
-  c.m[2][1] = m[0][2] * m[1][0] - m[0][0] * m[1][2];
-  c.m[2][2] = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-  return c;
-}
-double determinant(const M3& a) {
-  const auto& m = a.m;
-  return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-         m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-}
-
-std::array<double, 4> mul4(const std::array<float, 16>& a, const std::array<double, 4>& v) {
-  std::array<double, 4> r{};
-  for (int row = 0; row < 4; ++row)
-    r[row] = a[row] * v[0] + a[4 + row] * v[1] + a[8 + row] * v[2] + a[12 + row] * v[3];
-  return r;
-}
-
-bool isOrthographic(const std::array<float, 16>& p) { return p[3] == 0 && p[7] == 0 && p[11] == 0; }
-
-// Open-addressing map from a 64-bit key to a 32-bit value, reused across calls.
-class KeyMap {
- public:
-  // Starts at a fraction of `expected` and grows: tables far larger than the
-  // caches cost a miss per probe.
-  void reset(size_t expected) {
-    size_t cap = 1024;
-    while (cap < expected / 2) cap <<= 1;
-    keys_.assign(cap, kEmptyKey);
-    values_.resize(cap);
-    used_ = 0;
-  }
-  // Returns the value for key, inserting `value` when absent (inserted = true).
-  uint32_t findOrInsert(uint64_t key, uint32_t value, bool& inserted) {
-    if (key == kEmptyKey) key = kEmptyKey - 1;  // the one key that cannot be stored: folded
-    if ((used_ + 1) * 2 > keys_.size()) grow();
-    const size_t mask = keys_.size() - 1;
-    for (size_t at = mix64(key) & mask;; at = (at + 1) & mask) {
-      if (keys_[at] == key) { inserted = false; return values_[at]; }
-      if (keys_[at] == kEmptyKey) {
-        keys_[at] = key;
-        values_[at] = value;
-        ++used_;
-        inserted = true;
-        return value;
-      }
-    }
-  }
-
- private:
-  static constexpr uint64_t kEmptyKey = ~uint64_t(0);
-  void grow() {
-    std::vector<uint64_t> k;
-    std::vector<uint32_t> v;
-    k.swap(keys_);
-    v.swap(values_);
-    keys_.assign(k.size() * 2, kEmptyKey);
-    values_.resize(k.size() * 2);
-    used_ = 0;
-    bool ignored;
-    for (size_t i = 0; i < k.size(); ++i)
-      if (k[i] != kEmptyKey) findOrInsert(k[i], v[i], ignored);
-  }
-  std::vector<uint64_t> keys_;
-  std::vector<uint32_t> values_;
-  size_t used_ = 0;
-};
-
-// Exact duplicates of a point (same bits of x, y, z, w) found by hashing,
-// before the tolerance weld sees only the distinct points.
-class ExactPoints {
- public:
-  void reset() {
-    slots_.assign(4096, kNone);
-    points_.clear();
-    recent_.assign(kRecent, Recent{{}, kNone});
-  }
-  // The index of p among the distinct points so far (added when new).
-  uint32_t find(const float* p, bool& inserted) {
-    std::array<uint32_t, 4> bits;
-    std::memcpy(bits.data(), p, 16);
-    const uint64_t h = hash(bits);
-    // Consecutive primitives share corners: a small direct-mapped table of
-    // recent points answers most lookups without touching the big one.
-    Recent& r = recent_[h & (kRecent - 1)];
-    if (r.id != kNone && same(r.bits, bits)) { inserted = false; return r.id; }
-    if ((points_.size() + 1) * 2 > slots_.size()) grow();
-    const size_t mask = slots_.size() - 1;
-    for (size_t at = h & mask;; at = (at + 1) & mask) {
-      const uint32_t i = slots_[at];
-      if (i == kNone) {
-        slots_[at] = uint32_t(points_.size());
-        points_.push_back(bits);
-        inserted = true;
-        r = {bits, slots_[at]};
-        return slots_[at];
-      }
-      if (same(points_[i], bits)) {
-        inserted = false;
-        r = {bits, i};
-        return i;
-      }
-    }
-  }
-  size_t size() const { return points_.size(); }
-  const std::array<uint32_t, 4>& bits(uint32_t i) const { return points_[i]; }
-
- private:
-  static constexpr size_t kRecent = 16384;
-  struct Recent {
-    std::array<uint32_t, 4> bits;
-    uint32_t id;
-  };
-  static bool same(const std::array<uint32_t, 4>& a, const std::array<uint32_t, 4>& b) {
-    return a[0] == b[0] && a[1] == b[1] && a[2] == b[2] && a[3] == b[3];
-  }
-  static uint64_t hash(const std::array<uint32_t, 4>& b) {
-    return mix64((uint64_t(b[0]) << 32 | b[1]) * 0x9e3779b97f4a7c15ull ^ (uint64_t(b[2]) << 32 | b[3]));
-  }
-  void grow() {
-    slots_.assign(slots_.size() * 2, kNone);
-    const size_t mask = slots_.size() - 1;
-    for (uint32_t i = 0; i < points_.size(); ++i) {
-      size_t at = hash(points_[i]) & mask;
-      while (slots_[at] != kNone) at = (at + 1) & mask;
-      slots_[at] = i;
-    }
-  }
-  std::vector<uint32_t> slots_;
-  std::vector<std::array<uint32_t, 4>> points_;
-  std::vector<Recent> recent_;
-};
-
-// Reused working memory (one per thread).
-struct Scratch {
-  GridWelder welder;
-  ExactPoints exact;
-  std::vector<uint32_t> exact_of, location_of, plain;
-  std::vector<D3> distinct;
-  KeyMap map, map2;
-  std::vector<uint32_t> u32, u32b;
-};
-Scratch& scratch() {
-  static thread_local Scratch s;
-  return s;
-}
-
-struct ObjectRange {
-  uint32_t first_batch, batch_count, transform;
-};
-
-// Builds the object-space mesh of batches [first, first + count).
-FrameCache::Mesh buildMesh(const Stream& s, const ObjectRange& o, const BuildOptions& opt) {
-  FrameCache::Mesh m;
-  Scratch& sc = scratch();
-  // Exact duplicates first (the common case: programs send shared corners
-  // with identical bits), then the tolerance weld over the distinct points.
-  // Positions are x/w, y/w, z/w; not finite (or w = 0) drops the vertex.
-  size_t nverts = 0;
-  for (uint32_t b = 0; b < o.batch_count; ++b) nverts += s.batches[o.first_batch + b].vertex_count;
-  std::vector<uint32_t>& exact_of = sc.exact_of;
-  exact_of.resize(nverts);
-  sc.exact.reset();
-  std::vector<D3>& distinct = sc.distinct;
-  distinct.clear();
-  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  uint64_t h = 0x5265737479ull;
-  {
-    size_t at = 0;
-    for (uint32_t b = 0; b < o.batch_count; ++b) {
-      const Batch& bt = s.batches[o.first_batch + b];
-      const uint32_t stride = layoutOf(bt.attribs).stride;
-      const float* d = s.vertices(bt);
-      h = hashBytes(d, size_t(bt.vertex_count) * stride * sizeof(float), h);
-      h = hashBytes(s.batchIndices(bt), size_t(bt.index_count) * 4, h ^ (uint64_t(bt.primitive) << 40 | bt.attribs));
-      for (uint32_t v = 0; v < bt.vertex_count; ++v, ++at) {
-        const float* p = d + size_t(v) * stride;
-        bool inserted;
-        const uint32_t e = sc.exact.find(p, inserted);
-        exact_of[at] = e;
-        if (!inserted) continue;
-        const double w = p[3];
-        D3 q = {p[0], p[1], p[2]};
-        if (w != 1.0) q = {p[0] / w, p[1] / w, p[2] / w};
-        const bool ok = w != 0 && std::isfinite(w) && std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]);
-        if (!ok) q = {NAN, NAN, NAN};
-        distinct.push_back(q);
-        if (!ok) continue;
-        for (int k = 0; k < 3; ++k) { lo[k] = std::min(lo[k], q[k]); hi[k] = std::max(hi[k], q[k]); }
-      }
-    }
-  }
-  m.fingerprint = h;
-  std::vector<uint32_t>& location_of = sc.location_of;
-  location_of.assign(distinct.size(), kNone);
-  m.positions.reserve(distinct.size());
-  sc.welder.reset(distinct.size(), weldTolerance(opt.weld_tolerance, lo, hi));
-  for (uint32_t e = 0; e < distinct.size(); ++e) {
-    const D3& q = distinct[e];
-    if (std::isnan(q[0])) continue;
-    const uint32_t rep = sc.welder.weld(q, e);
-    if (rep == e) {
-      location_of[e] = uint32_t(m.positions.size());
-      m.positions.push_back(q);
-    } else {
-      location_of[e] = location_of[rep];
-    }
-  }
-
-  // Vertices: a location and the attribute values (everything after the
-  // position in the interleaved record) under the batch's attribute set.
-  sc.map.reset(nverts);
-  std::vector<uint32_t>& plain = sc.plain;  // vertices of attribute-less batches, by location
-  plain.assign(m.positions.size(), kNone);
-  m.vertex_location.reserve(m.positions.size());
-  m.vertex_source.reserve(m.positions.size());
-  m.vertex_attributes.reserve(m.positions.size());
-  m.stream_vertex.assign(nverts, kNone);
-  {
-    size_t at = 0;
-    for (uint32_t b = 0; b < o.batch_count; ++b) {
-      const Batch& bt = s.batches[o.first_batch + b];
-      const uint32_t stride = layoutOf(bt.attribs).stride;
-      const float* d = s.vertices(bt);
-      for (uint32_t v = 0; v < bt.vertex_count; ++v, ++at) {
-        const uint32_t loc = location_of[exact_of[at]];
-        if (loc == kNone) continue;
-        const uint64_t attributes =
-            bt.attribs ? hashBytes(d + size_t(v) * stride + 4, (stride - 4) * sizeof(float), bt.attribs) : 0;
-        uint32_t lv;
-        bool inserted;
-        if (!bt.attribs) {
-          inserted = plain[loc] == kNone;
-          if (inserted) plain[loc] = uint32_t(m.vertex_location.size());
-          lv = plain[loc];
-        } else {
-          lv = sc.map.findOrInsert(mix64(attributes ^ (uint64_t(loc) * 0x9e3779b97f4a7c15ull)),
-                                   uint32_t(m.vertex_location.size()), inserted);
-        }
-        if (inserted) {
-          m.vertex_location.push_back(loc);
-          m.vertex_source.push_back({b, v});
-          m.vertex_attributes.push_back(attributes);
-        }
-        m.stream_vertex[at] = lv;
-      }
-    }
-  }
-
-  // Primitives, in local vertices.
-  {
-    size_t base = 0;
-    for (uint32_t b = 0; b < o.batch_count; ++b) {
-      const Batch& bt = s.batches[o.first_batch + b];
-      const uint32_t* idx = s.batchIndices(bt);
-      auto lv = [&](uint32_t i) { return m.stream_vertex[base + idx[i]]; };
-      if (bt.primitive == Primitive::Triangles) {
-        for (uint32_t i = 0; i + 2 < bt.index_count; i += 3) {
-          const std::array<uint32_t, 3> t = {lv(i), lv(i + 1), lv(i + 2)};
-          if (t[0] == kNone || t[1] == kNone || t[2] == kNone) { m.dropped++; continue; }
-          m.triangles.push_back(t);
-        }
-      } else if (bt.primitive == Primitive::Lines) {
-        for (uint32_t i = 0; i + 1 < bt.index_count; i += 2) {
-          const uint32_t a = lv(i), c = lv(i + 1);
-          if (a == kNone || c == kNone) { m.dropped++; continue; }
-          m.segments.push_back({a, c});
-        }
-      } else {
-        for (uint32_t i = 0; i < bt.index_count; ++i) {
-          if (lv(i) == kNone) { m.dropped++; continue; }
-          m.points.push_back(lv(i));
-        }
-      }
-      base += bt.vertex_count;
-    }
-  }
-
-  return m;
-}
-
-// The cache key of an object: its content (vertex data and indices) and
-// the options that shape its mesh. A display list's or buffer's version is
-// not enough: a list's vertices take attributes current at the call, and one
-// buffer may be drawn in several parts.
-uint64_t objectKey(const Stream& s, const ObjectRange& o, const BuildOptions& opt) {
-  uint64_t h = mix64(o.batch_count);
-  const double params[1] = {opt.weld_tolerance};
-  h = hashBytes(params, sizeof params, h);
-  for (uint32_t b = 0; b < o.batch_count; ++b) {
-    const Batch& bt = s.batches[o.first_batch + b];
-    const uint64_t words[2] = {uint64_t(bt.vertex_count) << 32 | bt.index_count,
-                               uint64_t(bt.attribs) << 8 | uint64_t(bt.primitive)};
-    h = hashBytes(words, sizeof words, h);
-    h = hashBytes(s.vertices(bt), size_t(bt.vertex_count) * layoutOf(bt.attribs).stride * sizeof(float), h);
-    h = hashBytes(s.batchIndices(bt), size_t(bt.index_count) * 4, h);
-  }
-  return h;
-}
+bool g_shortcuts = true;
+std::atomic<uint64_t> g_stamp{0};
 
 class StepTimer {
  public:
@@ -503,17 +52,185 @@ class StepTimer {
   Clock::time_point t_;
 };
 
+// Per range, from the eye-space pass.
+struct RangeEye {
+  double lo[3], hi[3];
+  double rounding;  // a bound on the rounding error of its eye-space coordinates
+  bool all_finite;  // every location finite and representable in eye space
+  bool affine;      // the modelview's last row is 0 0 0 1
+  uint32_t group;   // ranges of one projection and viewport share a group
+  bool one_to_one;  // welds with nothing: its locations map one to one
+};
+
+// Empties the frame but its step times, keeping the sizes of the arrays
+// the steps rewrite in full where they can (the locations, vertices,
+// triangles, edges, edge_faces, face normals and screen positions), so that
+// a frame built again into the same Frame writes over them without first
+// filling them with defaults. Those a step will not compute are emptied.
+void resetFrame(Frame& f, uint32_t needs) {
+  std::vector<Vertex> vertices;
+  std::vector<std::array<float, 3>> locations, face_normals;
+  std::vector<Triangle> triangles;
+  std::vector<Edge> edges;
+  std::vector<uint32_t> edge_faces;
+  std::vector<std::array<float, 4>> screen;
+  std::vector<StepTime> times;
+  vertices.swap(f.vertices);
+  locations.swap(f.locations);
+  triangles.swap(f.triangles);
+  times.swap(f.times);
+  if (needs & kNeedEdges) edges.swap(f.edges), edge_faces.swap(f.edge_faces);
+  if (needs & kNeedFaceNormals) face_normals.swap(f.face_normals);
+  if (needs & kNeedScreen) screen.swap(f.screen);
+  f.clear();
+  f.vertices.swap(vertices);
+  f.locations.swap(locations);
+  f.triangles.swap(triangles);
+  f.times.swap(times);
+  f.edges.swap(edges);
+  f.edge_faces.swap(edge_faces);
+  f.face_normals.swap(face_normals);
+  f.screen.swap(screen);
+}
+
+// The frame's edges: the one-to-one ranges' from their meshes, renumbered,
+// the welded ranges' built here. Edges are numbered by their smaller
+// location, so a one-to-one range's edges are one run, between the welded
+// edges below its locations and those above.
+void assembleEdges(Frame& f, FrameWork& w, Scratch& sc, const std::vector<ObjectRange>& ranges,
+                   const std::vector<FrameCache::Mesh*>& mesh, const std::vector<RangeEye>& re,
+                   const std::vector<uint32_t>& loc_base, const std::vector<uint32_t>& tri_base,
+                   const std::vector<uint32_t>& seg_base, size_t nloc, bool all_one_to_one, bool may_take) {
+  const size_t nr = ranges.size();
+  std::vector<uint8_t>& same = w.same_direction;
+  if (all_one_to_one && nr == 1 && may_take) {
+    // One range, its mesh built for this frame only: take its arrays (the
+    // mesh gets the frame's old ones, to be rebuilt next time).
+    EdgeSet& te = mesh[0]->topology;
+    f.edges.swap(te.edges);
+    f.edge_faces.swap(te.edge_faces);
+    same.swap(te.same_direction);
+    for (size_t t = 0; t < te.triangle_edges.size(); ++t) f.triangles[t].edge = te.triangle_edges[t];
+    for (size_t k = 0; k < te.segment_edges.size(); ++k) f.segments[k].edge = te.segment_edges[k];
+    f.boundary = te.boundary;
+    f.nonmanifold = te.nonmanifold;
+    mesh[0]->has_edges = false;
+    return;
+  }
+  EdgeSet& welded = sc.edges;
+  welded.clear();
+  std::vector<uint32_t>& welded_tri = sc.u32a;  // frame triangle of each welded triangle
+  welded_tri.clear();
+  std::vector<uint32_t> welded_seg;  // frame segment of each welded segment
+  if (!all_one_to_one) {
+    std::vector<U3>& wt = sc.u3;
+    wt.clear();
+    std::vector<U2>& ws = sc.u2;
+    ws.clear();
+    for (size_t i = 0; i < nr; ++i) {
+      if (re[i].one_to_one) continue;
+      for (uint32_t t = tri_base[i]; t < tri_base[i + 1]; ++t) {
+        welded_tri.push_back(t);
+        wt.push_back(w.triangle_locations[t]);
+      }
+      for (uint32_t k = seg_base[i]; k < seg_base[i + 1]; ++k) {
+        welded_seg.push_back(k);
+        ws.push_back({f.vertices[f.segments[k].v[0]].location, f.vertices[f.segments[k].v[1]].location});
+      }
+    }
+    buildEdges(wt.data(), wt.size(), ws.data(), ws.size(), nloc, welded, sc.edge_work[0]);
+  }
+  size_t total_edges = welded.edges.size(), total_faces = welded.edge_faces.size();
+  for (size_t i = 0; i < nr; ++i)
+    if (re[i].one_to_one) {
+      total_edges += mesh[i]->topology.edges.size();
+      total_faces += mesh[i]->topology.edge_faces.size();
+    }
+  f.edges.resize(total_edges);
+  f.edge_faces.resize(total_faces);
+  same.resize(total_edges);
+  std::vector<uint32_t> welded_edge(welded.edges.size(), kNone);  // frame edge of each welded edge
+  size_t ne = 0, nf = 0, next = 0;
+  auto emitWelded = [&](uint64_t below) {
+    for (; next < welded.edges.size() && welded.edges[next].location[0] < below; ++next) {
+      Edge e = welded.edges[next];
+      for (uint32_t k = 0; k < e.face_count; ++k) f.edge_faces[nf + k] = welded_tri[welded.edge_faces[e.first_face + k]];
+      e.first_face = uint32_t(nf);
+      nf += e.face_count;
+      welded_edge[next] = uint32_t(ne);
+      same[ne] = welded.same_direction[next];
+      f.edges[ne++] = e;
+    }
+  };
+  for (size_t i = 0; i < nr; ++i) {
+    if (!re[i].one_to_one) continue;
+    emitWelded(loc_base[i]);
+    const EdgeSet& te = mesh[i]->topology;
+    const uint32_t eb = uint32_t(ne), fb = uint32_t(nf), lb = loc_base[i], tb = tri_base[i];
+    Edge* eout = f.edges.data() + eb;
+    for (size_t e = 0; e < te.edges.size(); ++e) {
+      Edge x = te.edges[e];
+      x.location = {x.location[0] + lb, x.location[1] + lb};
+      x.first_face += fb;
+      eout[e] = x;
+    }
+    ne += te.edges.size();
+    uint32_t* fout = f.edge_faces.data() + fb;
+    for (size_t k = 0; k < te.edge_faces.size(); ++k) fout[k] = te.edge_faces[k] + tb;
+    nf += te.edge_faces.size();
+    std::copy(te.same_direction.begin(), te.same_direction.end(), same.begin() + eb);
+    auto shifted = [eb](uint32_t x) { return x == kNone ? kNone : x + eb; };
+    for (size_t t = 0; t < te.triangle_edges.size(); ++t) {
+      const U3& x = te.triangle_edges[t];
+      f.triangles[tb + t].edge = {shifted(x[0]), shifted(x[1]), shifted(x[2])};
+    }
+    for (size_t k = 0; k < te.segment_edges.size(); ++k) f.segments[seg_base[i] + k].edge = shifted(te.segment_edges[k]);
+    f.boundary += te.boundary;
+    f.nonmanifold += te.nonmanifold;
+  }
+  emitWelded(~uint64_t(0));
+  auto mapped = [&](uint32_t x) { return x == kNone ? kNone : welded_edge[x]; };
+  for (size_t k = 0; k < welded_tri.size(); ++k) {
+    const U3& x = welded.triangle_edges[k];
+    f.triangles[welded_tri[k]].edge = {mapped(x[0]), mapped(x[1]), mapped(x[2])};
+  }
+  for (size_t k = 0; k < welded_seg.size(); ++k) f.segments[welded_seg[k]].edge = mapped(welded.segment_edges[k]);
+  f.boundary += welded.boundary;
+  f.nonmanifold += welded.nonmanifold;
+}
+
+uint64_t doubleBits(double d) {
+  uint64_t u;
+  std::memcpy(&u, &d, 8);
+  return u;
+}
+
 }  // namespace
 
+void setBuildShortcuts(bool enabled) { g_shortcuts = enabled; }
+bool buildShortcuts() { return g_shortcuts; }
+BuildStats& buildStats() {
+  static thread_local BuildStats s;
+  return s;
+}
+
 void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCache* cache) {
-  f.clear();
+  using Mesh = FrameCache::Mesh;
   const uint32_t needs = closeNeeds(options.needs);
   const bool want_edges = needs & kNeedEdges;
-  StepTimer timer(f);
   Scratch& sc = scratch();
+  FrameWork& w = cache ? static_cast<FrameWork&>(cache->work()) : sc.work;
+  const bool shortcuts = g_shortcuts;
+  // Whether f holds what this cache built last (and may be kept in part).
+  const bool ours = cache && shortcuts && w.frame == &f && w.stamp != 0 && f.build_stamp == w.stamp;
+  f.times.clear();
+  w.frame = nullptr;
+  w.stamp = 0;
+  StepTimer timer(f);
 
-  // Objects: a new one where the modelview (or the projection) changes.
-  std::vector<ObjectRange> ranges;
+  // Ranges: a new one where the modelview (or the projection) changes.
+  std::vector<ObjectRange>& ranges = w.ranges;
+  ranges.clear();
   for (uint32_t b = 0; b < s.batches.size(); ++b) {
     const Transform& t = s.transforms[s.batches[b].transform];
     if (!ranges.empty()) {
@@ -525,34 +242,277 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
     }
     ranges.push_back({b, 1, s.batches[b].transform});
   }
+  const size_t nr = ranges.size();
+  // Objects: a new one where the modelview changes (the papers'
+  // assumption); a projection change alone continues the object.
+  std::vector<uint32_t>& object_of = w.object_of_range;
+  object_of.assign(nr, 0);
+  uint32_t object_count = 0;
+  for (size_t i = 0; i < nr; ++i) {
+    const bool same = i > 0 && s.transforms[ranges[i].transform].modelview ==
+                                   s.transforms[ranges[i - 1].transform].modelview;
+    if (!same) ++object_count;
+    object_of[i] = object_count - 1;
+  }
+
+  // Content keys: the fingerprint of the data and the options that shape
+  // the object-space mesh. A display list's or buffer's version is not
+  // enough: a list's vertices take attributes current at the call, and one
+  // buffer may be drawn in several parts.
+  std::vector<uint64_t>& keys = w.keys;
+  keys.assign(nr, 0);
+  if (cache)
+    for (size_t i = 0; i < nr; ++i)
+      keys[i] = mix64(objectContentKey(s, ranges[i]) ^ mix64(doubleBits(options.weld_tolerance)));
+  // What the topology is built from, and what the whole frame is.
+  uint64_t layout_sig = mix64(needs ^ 0x4c61796f7574ull) ^ doubleBits(options.weld_tolerance);
+  layout_sig = mix64(layout_sig + s.batches.size());
+  for (size_t i = 0; i < nr; ++i) {
+    const uint64_t words[3] = {keys[i], uint64_t(ranges[i].first_batch) << 32 | ranges[i].batch_count, object_of[i]};
+    layout_sig = hashBytes(words, sizeof words, layout_sig);
+  }
+  uint64_t frame_sig = mix64(layout_sig ^ doubleBits(options.crease_degrees));
+  frame_sig = hashBytes(s.transforms.data(), s.transforms.size() * sizeof(Transform), frame_sig);
+  for (const Batch& b : s.batches) frame_sig = mix64(frame_sig ^ (b.transform + 0x9e3779b97f4a7c15ull));
 
   // Object-space meshes, from the cache or built.
-  std::vector<std::shared_ptr<const FrameCache::Mesh>> meshes(ranges.size());
-  std::vector<uint8_t> hit(ranges.size(), 0);
-  std::vector<uint32_t> range_of_triangle;
-  // Locations in double precision: face normals and facing are computed from
-  // these, not from the float copies (grazing faces of fine meshes).
-  std::vector<D3> eye_of_location;
-  for (size_t i = 0; i < ranges.size(); ++i) {
-    if (cache) {
-      const uint64_t key = objectKey(s, ranges[i], options);
-      if (auto m = cache->find(key)) {
-        meshes[i] = m;
-        hit[i] = 1;
-        f.cache_hits++;
-        continue;
-      }
-      meshes[i] = cache->insert(key, buildMesh(s, ranges[i], options));
-    } else {
-      meshes[i] = std::make_shared<const FrameCache::Mesh>(buildMesh(s, ranges[i], options));
+  std::vector<std::shared_ptr<const Mesh>> held(nr);
+  std::vector<Mesh*> mesh(nr, nullptr);
+  std::vector<uint8_t> hit(nr, 0);
+  if (cache) {
+    bool all = true;
+    for (size_t i = 0; i < nr; ++i) {
+      held[i] = cache->find(keys[i]);
+      all = all && held[i];
+    }
+    if (ours && all && frame_sig == w.frame_signature && f.computed == needs) {
+      // Nothing changed since this cache built f: it stands as it is.
+      buildStats().kept_frames++;
+      f.cache_hits = nr;
+      for (Object& o : f.objects) o.cached = true;
+      timer.done("object_meshes");
+      w.frame = &f;
+      w.stamp = f.build_stamp;
+      return;
     }
   }
+  if (sc.meshes.size() < nr && !cache) sc.meshes.resize(nr);
+  for (size_t i = 0; i < nr; ++i) {
+    if (cache) {
+      if (!held[i]) {
+        // The same data twice in this frame: the second finds the first.
+        held[i] = cache->find(keys[i]);
+        if (!held[i]) {
+          Mesh m;
+          buildObjectMesh(s, ranges[i], options, m);
+          held[i] = cache->insert(keys[i], std::move(m));
+        } else {
+          hit[i] = 1;
+        }
+      } else {
+        hit[i] = 1;
+      }
+      mesh[i] = const_cast<Mesh*>(held[i].get());  // made non-const by insert()
+    } else {
+      if (!sc.meshes[i]) sc.meshes[i] = std::make_unique<Mesh>();
+      mesh[i] = sc.meshes[i].get();
+      buildObjectMesh(s, ranges[i], options, *mesh[i]);
+    }
+  }
+  uint64_t hits = 0;
+  for (size_t i = 0; i < nr; ++i) hits += hit[i];
   timer.done("object_meshes");
+
+  // Eye space: every range's locations under its modelview (positions that
+  // overflow or are not finite are marked NaN and dropped), and their
+  // bounding boxes.
+  std::vector<uint32_t> off(nr + 1, 0);
+  for (size_t i = 0; i < nr; ++i) off[i + 1] = off[i] + uint32_t(mesh[i]->positions.size());
+  const uint32_t nall = off[nr];
+  std::vector<D3>& eye = w.eye;  // by range, concatenated; the frame's locations when every range is one to one
+  eye.resize(nall);
+  std::vector<RangeEye> re(nr);
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t i = 0; i < nr; ++i) {
+    const auto& mv = s.transforms[ranges[i].transform].modelview;
+    const Mesh& m = *mesh[i];
+    RangeEye& r = re[i];
+    r.affine = mv[3] == 0 && mv[7] == 0 && mv[11] == 0 && mv[15] == 1;
+    double rlo[3] = {INFINITY, INFINITY, INFINITY}, rhi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    bool all_finite = true;
+    D3* out = eye.data() + off[i];
+    const size_t n = m.positions.size();
+    if (r.affine) {
+      const double a[12] = {mv[0], mv[1], mv[2], mv[4], mv[5], mv[6], mv[8], mv[9], mv[10], mv[12], mv[13], mv[14]};
+      for (size_t l = 0; l < n; ++l) {
+        const D3& q = m.positions[l];
+        // The same arithmetic as mul4 with w = 1 (the last row gives w = 1 exactly).
+        const D3 p = {a[0] * q[0] + a[3] * q[1] + a[6] * q[2] + a[9], a[1] * q[0] + a[4] * q[1] + a[7] * q[2] + a[10],
+                      a[2] * q[0] + a[5] * q[1] + a[8] * q[2] + a[11]};
+        const bool ok = std::fabs(p[0]) < 1e37 && std::fabs(p[1]) < 1e37 && std::fabs(p[2]) < 1e37;
+        if (!ok) {
+          out[l] = {NAN, NAN, NAN};
+          all_finite = false;
+          continue;
+        }
+        out[l] = p;
+        for (int k = 0; k < 3; ++k) { rlo[k] = std::min(rlo[k], p[k]); rhi[k] = std::max(rhi[k], p[k]); }
+      }
+    } else {
+      for (size_t l = 0; l < n; ++l) {
+        const D3& q = m.positions[l];
+        const auto e = mul4(mv, {q[0], q[1], q[2], 1.0});
+        D3 p = {e[0], e[1], e[2]};
+        if (e[3] != 1.0) p = {e[0] / e[3], e[1] / e[3], e[2] / e[3]};
+        const bool ok = e[3] != 0 && std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]) &&
+                        std::fabs(p[0]) < 1e37 && std::fabs(p[1]) < 1e37 && std::fabs(p[2]) < 1e37;
+        if (!ok) {
+          out[l] = {NAN, NAN, NAN};
+          all_finite = false;
+          continue;
+        }
+        out[l] = p;
+        for (int k = 0; k < 3; ++k) { rlo[k] = std::min(rlo[k], p[k]); rhi[k] = std::max(rhi[k], p[k]); }
+      }
+    }
+    r.all_finite = all_finite;
+    double obj = 0, rows = 0, shift = 0;
+    for (const D3& q : m.positions) obj = std::max({obj, std::fabs(q[0]), std::fabs(q[1]), std::fabs(q[2])});
+    for (int row = 0; row < 3; ++row) {
+      rows = std::max(rows, double(std::fabs(mv[row])) + std::fabs(mv[4 + row]) + std::fabs(mv[8 + row]));
+      shift = std::max(shift, double(std::fabs(mv[12 + row])));
+    }
+    r.rounding = 1e-13 * (rows * obj + shift);
+    for (int k = 0; k < 3; ++k) {
+      r.lo[k] = rlo[k];
+      r.hi[k] = rhi[k];
+      lo[k] = std::min(lo[k], rlo[k]);
+      hi[k] = std::max(hi[k], rhi[k]);
+    }
+  }
+  // One tolerance for the frame, relative to the extent of all of it.
+  const double tolerance = weldTolerance(options.weld_tolerance, lo, hi);
+  {
+    // Groups: ranges that share a projection and viewport weld together.
+    std::vector<uint32_t> group_first;  // the first range of each group
+    for (size_t i = 0; i < nr; ++i) {
+      const Transform& t = s.transforms[ranges[i].transform];
+      uint32_t g = 0;
+      while (g < group_first.size()) {
+        const Transform& u = s.transforms[ranges[group_first[g]].transform];
+        if (u.projection == t.projection && u.viewport == t.viewport) break;
+        ++g;
+      }
+      if (g == group_first.size()) group_first.push_back(uint32_t(i));
+      re[i].group = g;
+    }
+    // One to one: nothing of another range of its group within the
+    // tolerance (boxes apart by more than it along some axis), and no two
+    // of its own locations brought within it (they are at least the mesh's
+    // separation apart, and the modelview shrinks no distance by more than
+    // its smallest singular value). Rounding in the eye-space coordinates
+    // is allowed for on both counts.
+    double worst_rounding = 0;
+    for (const RangeEye& r : re) worst_rounding = std::max(worst_rounding, r.rounding);
+    const double margin = tolerance * (1 + 1e-6) + 4 * worst_rounding;
+    for (size_t i = 0; i < nr; ++i) re[i].one_to_one = shortcuts && re[i].affine && re[i].all_finite;
+    // Sweep along x: ranges sorted by their lower x; each is compared with
+    // the later ones that start before it ends (plus the margin). A range
+    // with locations that are not finite in eye space is compared through
+    // its finite ones (the others weld with nothing).
+    std::vector<uint32_t> all;
+    for (size_t i = 0; i < nr; ++i)
+      if (!mesh[i]->positions.empty() && re[i].lo[0] <= re[i].hi[0]) all.push_back(uint32_t(i));
+    std::sort(all.begin(), all.end(),
+              [&](uint32_t a, uint32_t b) { return re[a].lo[0] < re[b].lo[0] || (re[a].lo[0] == re[b].lo[0] && a < b); });
+    for (size_t x = 0; x < all.size(); ++x) {
+      RangeEye& a = re[all[x]];
+      for (size_t y = x + 1; y < all.size() && re[all[y]].lo[0] <= a.hi[0] + margin; ++y) {
+        RangeEye& b = re[all[y]];
+        if (a.group != b.group) continue;
+        bool apart = false;
+        for (int k = 0; k < 3 && !apart; ++k) apart = b.lo[k] > a.hi[k] + margin || a.lo[k] > b.hi[k] + margin;
+        if (!apart) a.one_to_one = b.one_to_one = false;
+      }
+    }
+    // Then the ranges' own locations, for those still one to one.
+    for (size_t i = 0; i < nr; ++i) {
+      RangeEye& r = re[i];
+      if (!r.one_to_one || mesh[i]->positions.size() < 2) continue;
+      const double stretch = smallestStretch(upper(s.transforms[ranges[i].transform].modelview));
+      const double need = (tolerance * (1 + 1e-9) + 4 * r.rounding) / stretch;
+      r.one_to_one = stretch > 0 && std::isfinite(need) && proveSeparation(*mesh[i], need);
+    }
+  }
+  bool all_one_to_one = true;
+  for (const RangeEye& r : re) all_one_to_one = all_one_to_one && r.one_to_one;
+
+  // Edges of the one-to-one ranges come from their meshes (built once, kept
+  // by the cache); those not built yet are built on a second thread while
+  // this one assembles the vertices and triangles and their normals.
+  std::vector<uint32_t> missing_edges;
+  size_t missing_triangles = 0;
+  if (want_edges)
+    for (size_t i = 0; i < nr; ++i)
+      if (re[i].one_to_one && !mesh[i]->has_edges) {
+        missing_edges.push_back(uint32_t(i));
+        missing_triangles += mesh[i]->triangles.size();
+      }
+  auto buildMissingEdges = [&](EdgeWork& ew) {
+    for (uint32_t i : missing_edges) buildObjectEdges(*mesh[i], ew);
+  };
+  std::thread edge_thread;
+  JoinGuard join_edges{edge_thread};
+  if (missing_triangles >= 100000 && std::thread::hardware_concurrency() > 1) {
+    try {
+      edge_thread = std::thread(buildMissingEdges, std::ref(sc.edge_work[1]));
+    } catch (...) {  // no thread to be had: built below
+    }
+  }
+  const bool edges_threaded = edge_thread.joinable();
+
+  // What the frame's topology will be, to see whether f already has it
+  // (it cannot when edges are still being built).
+  size_t want_vertices = 0, want_triangles = 0, want_segments = 0, want_points = 0;
+  for (size_t i = 0; i < nr; ++i) {
+    const Mesh& m = *mesh[i];
+    want_vertices += m.vertex_count;
+    want_triangles += m.triangles.size();
+    want_segments += m.segments.size();
+    want_points += m.points.size();
+  }
+  bool keep_topology = ours && all_one_to_one && missing_edges.empty() && w.layout_signature != 0 &&
+                       w.layout_signature == layout_sig && f.vertices.size() == want_vertices &&
+                       f.triangles.size() == want_triangles && f.segments.size() == want_segments &&
+                       f.points.size() == want_points && f.locations.size() == nall;
+  if (keep_topology && want_edges) {
+    size_t edges = 0, faces = 0;
+    for (size_t i = 0; i < nr; ++i) {
+      edges += mesh[i]->topology.edges.size();
+      faces += mesh[i]->topology.edge_faces.size();
+    }
+    keep_topology = f.edges.size() == edges && f.edge_faces.size() == faces;
+  }
+  if (!keep_topology) resetFrame(f, needs);
+  else buildStats().kept_topologies++;
+  for (const RangeEye& r : re) (r.one_to_one ? buildStats().one_to_one_ranges : buildStats().welded_ranges)++;
+  timer.done("weld");
+
+  std::vector<uint32_t>& loc_base = w.range_loc_base;
+  std::vector<uint32_t>& vert_base = w.range_vert_base;
+  std::vector<uint32_t>& tri_base = w.range_tri_base;
+  loc_base.resize(nr);
+  vert_base.resize(nr);
+  tri_base.resize(nr + 1);
+  std::vector<uint32_t> seg_base(nr + 1, 0);
+  bool any_attributes = false;
+  for (size_t i = 0; i < nr; ++i) any_attributes = any_attributes || !mesh[i]->plain;
 
   // The program's normals go to eye space with sign(det) * cofactor: the
   // inverse transpose up to scale, defined for singular matrices too.
-  std::vector<M3> normal_matrix(ranges.size());
-  for (size_t i = 0; i < ranges.size(); ++i) {
+  const bool want_normals = needs & kNeedVertexNormals;
+  std::vector<M3> normal_matrix(want_normals ? nr : 0);
+  for (size_t i = 0; i < normal_matrix.size(); ++i) {
     const M3 mv = upper(s.transforms[ranges[i].transform].modelview);
     normal_matrix[i] = cofactor(mv);
     if (determinant(mv) < 0)
@@ -560,93 +520,93 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
         for (double& x : row) x = -x;
   }
 
-  // Locations in eye space, welded across all objects that share a
-  // projection and viewport (object-space welding has already merged each
-  // object's own duplicates). Positions that overflow are dropped.
-  std::vector<uint32_t> loc_base(ranges.size());
-  size_t nloc = 0;
-  for (size_t i = 0; i < ranges.size(); ++i) {
-    loc_base[i] = uint32_t(nloc);
-    nloc += meshes[i]->positions.size();
-  }
-  std::vector<uint32_t>& global_loc = sc.u32b;  // per (object, local location), concatenated
-  global_loc.assign(nloc, kNone);
-  std::vector<D3> eye(nloc);
-  std::vector<uint8_t> finite(nloc, 0);
-  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (size_t i = 0; i < ranges.size(); ++i) {
-    const auto& mv = s.transforms[ranges[i].transform].modelview;
-    const FrameCache::Mesh& m = *meshes[i];
-    for (size_t l = 0; l < m.positions.size(); ++l) {
-      const auto e = mul4(mv, {m.positions[l][0], m.positions[l][1], m.positions[l][2], 1.0});
-      D3 p = {e[0], e[1], e[2]};
-      if (e[3] != 1.0) p = {e[0] / e[3], e[1] / e[3], e[2] / e[3]};
-      const bool ok = e[3] != 0 && std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]) &&
-                      std::fabs(p[0]) < 1e37 && std::fabs(p[1]) < 1e37 && std::fabs(p[2]) < 1e37;
-      eye[loc_base[i] + l] = p;
-      finite[loc_base[i] + l] = ok;
-      if (ok)
-        for (int k = 0; k < 3; ++k) { lo[k] = std::min(lo[k], p[k]); hi[k] = std::max(hi[k], p[k]); }
+  // Vertices and primitives of welded ranges, by (range, local vertex).
+  std::vector<uint32_t>& vertex_of = sc.u32c;
+  std::vector<uint32_t> voff(nr + 1, 0);
+  if (keep_topology) {
+    // Only the view changed: the locations move; flags and normals are redone below.
+    for (size_t i = 0; i < nr; ++i) loc_base[i] = off[i];
+    for (Triangle& t : f.triangles) t.flags &= kTriangleDegenerate;
+    for (Edge& e : f.edges) e.flags &= ~uint32_t(kEdgeSilhouette | kEdgeCrease);
+    f.silhouettes = f.creases = 0;
+    f.normals.clear();
+    f.computed = 0;
+    uint32_t v = 0, t = 0, sg = 0;
+    for (size_t i = 0; i < nr; ++i) {
+      vert_base[i] = v;
+      tri_base[i] = t;
+      seg_base[i] = sg;
+      v += mesh[i]->vertex_count;
+      t += uint32_t(mesh[i]->triangles.size());
+      sg += uint32_t(mesh[i]->segments.size());
     }
-  }
-  {
-    std::vector<uint32_t> group(ranges.size());
-    for (size_t i = 0; i < ranges.size(); ++i) {
-      const Transform& t = s.transforms[ranges[i].transform];
-      group[i] = uint32_t(i);
-      for (size_t j = 0; j < i; ++j) {
-        const Transform& u = s.transforms[ranges[j].transform];
-        if (u.projection == t.projection && u.viewport == t.viewport) { group[i] = group[j]; break; }
-      }
-    }
-    sc.welder.reset(nloc, weldTolerance(options.weld_tolerance, lo, hi));
-    for (size_t i = 0; i < ranges.size(); ++i) {
-      for (size_t l = 0; l < meshes[i]->positions.size(); ++l) {
-        const uint32_t at = loc_base[i] + uint32_t(l);
-        if (!finite[at]) continue;
-        const uint32_t rep = sc.welder.weld(eye[at], at, group[i]);
-        if (rep == at) {
-          global_loc[at] = uint32_t(f.locations.size());
-          f.locations.push_back(toFloat(eye[at]));
-          eye_of_location.push_back(eye[at]);
-        } else {
-          global_loc[at] = global_loc[rep];
+    tri_base[nr] = t;
+    seg_base[nr] = sg;
+  } else {
+    // Locations. One-to-one ranges keep theirs; the others weld in eye
+    // space, in order, across ranges of one group.
+    std::vector<uint32_t>& global_loc = sc.u32a;  // per concatenated location, for welded ranges
+    if (!all_one_to_one) {
+      std::vector<D3>& concatenated = sc.d3;
+      concatenated.swap(eye);
+      eye.clear();
+      eye.reserve(nall);
+      global_loc.assign(nall, kNone);
+      size_t welded = 0;
+      for (size_t i = 0; i < nr; ++i)
+        if (!re[i].one_to_one) welded += off[i + 1] - off[i];
+      sc.welder.reset(welded, tolerance, concatenated.data());
+      std::vector<uint32_t>& rep = sc.u32b;
+      rep.resize(nall);
+      for (size_t i = 0; i < nr; ++i) {
+        const uint32_t n = off[i + 1] - off[i];
+        if (re[i].one_to_one) {
+          loc_base[i] = uint32_t(eye.size());
+          eye.insert(eye.end(), concatenated.begin() + off[i], concatenated.begin() + off[i + 1]);
+          continue;
+        }
+        loc_base[i] = kNone;
+        sc.welder.weldRange(off[i], n, re[i].group, rep.data() + off[i]);
+        for (uint32_t at = off[i]; at < off[i + 1]; ++at) {
+          const uint32_t r = rep[at];
+          if (r == GridWelder::kSkipped) continue;
+          if (r == at) {
+            global_loc[at] = uint32_t(eye.size());
+            eye.push_back(concatenated[at]);
+          } else {
+            global_loc[at] = global_loc[r];
+          }
         }
       }
+    } else {
+      for (size_t i = 0; i < nr; ++i) loc_base[i] = off[i];
     }
-  }
-  timer.done("weld");
 
-  // Vertices: a location and attribute values; the same pair from different
-  // objects is one vertex.
-  const bool want_normals = needs & kNeedVertexNormals;
-  {
+    // Vertices: a location and attribute values; the same pair from
+    // different ranges is one vertex (only welded ranges can share one).
+    // Plain one-to-one ranges write theirs in place; the rest append.
     KeyMap& ids = sc.map;
-    ids.reset(nloc + 16);
-    KeyMap& normal_ids = sc.map2;
-    normal_ids.reset(want_normals ? 1024 : 16);
-    std::vector<uint32_t>& vertex_of = sc.u32;  // per (object, local vertex), concatenated
-    vertex_of.clear();
-    std::vector<uint32_t> vert_base(ranges.size());
+    if (!all_one_to_one) {
+      for (size_t i = 0; i < nr; ++i) voff[i + 1] = voff[i] + (re[i].one_to_one ? 0 : mesh[i]->vertex_count);
+      ids.reset(voff[nr] + 16);
+      vertex_of.assign(voff[nr], kNone);
+    }
+    // All one to one: every vertex is new, written in place; else appended.
+    if (all_one_to_one) f.vertices.resize(want_vertices);
+    else f.vertices.clear();
+    size_t nv = 0;
     std::vector<std::array<float, 4>> colors, texcoords;  // per vertex, deduplicated below
-    for (size_t i = 0; i < ranges.size(); ++i) {
-      const FrameCache::Mesh& m = *meshes[i];
-      vert_base[i] = uint32_t(vertex_of.size());
-      for (size_t v = 0; v < m.vertex_location.size(); ++v) {
-        const uint32_t loc = global_loc[loc_base[i] + m.vertex_location[v]];
-        if (loc == kNone) { vertex_of.push_back(kNone); continue; }
-        bool inserted;
-        const uint64_t key = mix64(m.vertex_attributes[v] ^ (uint64_t(loc) * 0x9e3779b97f4a7c15ull));
-        const uint32_t g = ids.findOrInsert(key, uint32_t(f.vertices.size()), inserted);
-        vertex_of.push_back(g);
-        if (!inserted) continue;
-        const uint32_t bi = ranges[i].first_batch + m.vertex_source[v][0];
-        const Batch& bt = s.batches[bi];
+    w.vertex_index.clear();
+    if (any_attributes) w.vertex_index.reserve(want_vertices);
+    auto emit = [&](size_t i, uint32_t v, uint32_t loc) {
+      const Mesh& m = *mesh[i];
+      Vertex out;
+      out.location = loc;
+      out.batch = ranges[i].first_batch + m.vertexBatch(v);
+      if (!m.plain) {
+        const Batch& bt = s.batches[out.batch];
         const VertexLayout lay = layoutOf(bt.attribs);
         const float* d = s.vertices(bt) + size_t(m.vertex_source[v][1]) * lay.stride;
-        Vertex out;
-        out.location = loc;
-        out.batch = bi;
         if (lay.color >= 0) {
           out.color = uint32_t(colors.size());
           colors.push_back({d[lay.color], d[lay.color + 1], d[lay.color + 2], d[lay.color + 3]});
@@ -656,18 +616,44 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
           out.texcoord = uint32_t(texcoords.size());
           texcoords.push_back({t[0], t[1], t[2], t[3]});
         }
-        if (want_normals && lay.normal >= 0) {
-          const D3 n = normalized(normal_matrix[i].apply({d[lay.normal], d[lay.normal + 1], d[lay.normal + 2]}));
-          const std::array<float, 3> nf = toFloat(n);
-          out.normal = normal_ids.findOrInsert(hashBytes(nf.data(), sizeof nf, 1), uint32_t(f.normals.size()), inserted);
-          if (inserted) f.normals.push_back(nf);
+      }
+      if (any_attributes) w.vertex_index.push_back(m.vertex_source.empty() ? 0 : m.vertex_source[v][1]);
+      if (all_one_to_one) f.vertices[nv] = out;
+      else f.vertices.push_back(out);
+      ++nv;
+    };
+    for (size_t i = 0; i < nr; ++i) {
+      const Mesh& m = *mesh[i];
+      vert_base[i] = uint32_t(nv);
+      if (re[i].one_to_one) {
+        const uint32_t lb = loc_base[i];
+        if (m.plain && m.vertex_source.empty()) {
+          if (!all_one_to_one) f.vertices.resize(nv + m.vertex_count);
+          Vertex* out = f.vertices.data() + nv;
+          const uint32_t batch = ranges[i].first_batch;
+          for (uint32_t v = 0; v < m.vertex_count; ++v) out[v] = {lb + v, kNone, kNone, kNone, batch};
+          nv += m.vertex_count;
+          if (any_attributes) w.vertex_index.resize(nv, 0);
+        } else {
+          for (uint32_t v = 0; v < m.vertex_count; ++v) emit(i, v, lb + m.vertexLocation(v));
         }
-        f.vertices.push_back(out);
+        continue;
+      }
+      for (uint32_t v = 0; v < m.vertex_count; ++v) {
+        const uint32_t loc = global_loc[off[i] + m.vertexLocation(v)];
+        if (loc == kNone) continue;
+        bool inserted;
+        const uint64_t attributes = m.plain ? 0 : m.vertex_attributes[v];
+        const uint64_t key = mix64(attributes ^ (uint64_t(loc) * 0x9e3779b97f4a7c15ull));
+        const uint32_t g = ids.findOrInsert(key, uint32_t(nv), inserted);
+        vertex_of[voff[i] + v] = g;
+        if (inserted) emit(i, v, loc);
       }
     }
     // Attribute values, deduplicated.
     auto dedup = [&](std::vector<std::array<float, 4>>& values, std::vector<std::array<float, 4>>& unique,
                      uint32_t Vertex::*field) {
+      if (values.empty()) return;
       KeyMap& vids = sc.map2;
       vids.reset(values.size());
       std::vector<uint32_t> remap(values.size());
@@ -682,24 +668,66 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
     dedup(colors, f.colors, &Vertex::color);
     dedup(texcoords, f.texcoords, &Vertex::texcoord);
 
-    // Primitives. Degenerate: fewer than three distinct (eye-space) locations.
-    for (size_t i = 0; i < ranges.size(); ++i) {
-      const FrameCache::Mesh& m = *meshes[i];
-      auto gv = [&](uint32_t lv) { return vertex_of[vert_base[i] + lv]; };
-      for (const auto& lt : m.triangles) {
+    // Primitives. Degenerate: fewer than three distinct (eye-space)
+    // locations. One-to-one ranges write theirs in place.
+    std::vector<U3>& tl = w.triangle_locations;
+    size_t nt = 0;
+    if (all_one_to_one) {
+      f.triangles.resize(want_triangles);
+      tl.resize(want_triangles);
+    } else {
+      f.triangles.clear();
+      tl.clear();
+    }
+    for (size_t i = 0; i < nr; ++i) {
+      const Mesh& m = *mesh[i];
+      tri_base[i] = uint32_t(nt);
+      seg_base[i] = uint32_t(f.segments.size());
+      const uint32_t obj = object_of[i];
+      if (re[i].one_to_one) {
+        const uint32_t vb = vert_base[i], lb = loc_base[i];
+        const U3* ml = m.triangleLocations();
+        const size_t n = m.triangles.size();
+        if (!all_one_to_one) {
+          f.triangles.resize(nt + n);
+          tl.resize(nt + n);
+        }
+        Triangle* out = f.triangles.data() + nt;
+        U3* tout = tl.data() + nt;
+        for (size_t t = 0; t < n; ++t) {
+          const U3& v = m.triangles[t];
+          const U3& l = ml[t];
+          Triangle& tr = out[t];
+          tr.v = {v[0] + vb, v[1] + vb, v[2] + vb};
+          tr.edge = {kNone, kNone, kNone};
+          tr.object = obj;
+          tr.flags = (l[0] == l[1] || l[1] == l[2] || l[0] == l[2]) ? uint32_t(kTriangleDegenerate) : 0u;
+          tout[t] = {l[0] + lb, l[1] + lb, l[2] + lb};
+        }
+        nt += n;
+        f.degenerate += m.degenerate;
+        for (const U2& sg : m.segments) f.segments.push_back({{sg[0] + vb, sg[1] + vb}, kNone});
+        for (uint32_t p : m.points) f.points.push_back(p + vb);
+        f.dropped += m.dropped;
+        continue;
+      }
+      auto gv = [&](uint32_t lv) { return vertex_of[voff[i] + lv]; };
+      for (const U3& lt : m.triangles) {
         Triangle tri;
         tri.v = {gv(lt[0]), gv(lt[1]), gv(lt[2])};
         if (tri.v[0] == kNone || tri.v[1] == kNone || tri.v[2] == kNone) { f.dropped++; continue; }
         const uint32_t a = f.vertices[tri.v[0]].location, b = f.vertices[tri.v[1]].location,
                        c = f.vertices[tri.v[2]].location;
-        tri.object = uint32_t(i);
+        tri.object = obj;
         if (a == b || b == c || a == c) {
           tri.flags = kTriangleDegenerate;
           f.degenerate++;
         }
         f.triangles.push_back(tri);
+        tl.push_back({a, b, c});
+        ++nt;
       }
-      for (const auto& sg : m.segments) {
+      for (const U2& sg : m.segments) {
         const uint32_t a = gv(sg[0]), b = gv(sg[1]);
         if (a == kNone || b == kNone) { f.dropped++; continue; }
         f.segments.push_back({{a, b}, kNone});
@@ -710,388 +738,116 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
       }
       f.dropped += m.dropped;
     }
+    tri_base[nr] = uint32_t(nt);
+    seg_base[nr] = uint32_t(f.segments.size());
   }
+  // Locations, in float.
+  const size_t nloc = eye.size();
+  f.locations.resize(nloc);
+  parallelHalves(nloc, 400000, [&](size_t b, size_t e) {
+    for (size_t l = b; l < e; ++l) f.locations[l] = toFloat(eye[l]);
+  });
   f.computed |= kNeedLocations;
-  if (want_normals) f.computed |= kNeedVertexNormals;
+
+  // The program's normals, per vertex, deduplicated after the transform.
+  if (want_normals) {
+    KeyMap& normal_ids = sc.map2;
+    normal_ids.reset(1024);
+    std::vector<uint32_t> range_of_batch(s.batches.size(), 0);
+    for (size_t i = 0; i < nr; ++i)
+      for (uint32_t b = 0; b < ranges[i].batch_count; ++b) range_of_batch[ranges[i].first_batch + b] = uint32_t(i);
+    for (size_t v = 0; v < f.vertices.size(); ++v) {
+      Vertex& vx = f.vertices[v];
+      vx.normal = kNone;
+      const Batch& bt = s.batches[vx.batch];
+      if (!(bt.attribs & kAttribNormal)) continue;
+      const VertexLayout lay = layoutOf(bt.attribs);
+      const float* d = s.vertices(bt) + size_t(w.vertex_index[v]) * lay.stride;
+      const D3 n =
+          normalized(normal_matrix[range_of_batch[vx.batch]].apply({d[lay.normal], d[lay.normal + 1], d[lay.normal + 2]}));
+      const std::array<float, 3> nf = toFloat(n);
+      bool inserted;
+      vx.normal = normal_ids.findOrInsert(hashBytes(nf.data(), sizeof nf, 1), uint32_t(f.normals.size()), inserted);
+      if (inserted) f.normals.push_back(nf);
+    }
+    f.computed |= kNeedVertexNormals;
+  }
   timer.done("vertices");
 
-  // Objects: a new one where the modelview changes (the papers'
-  // assumption); a projection change alone continues the object. Triangles
-  // name their object; until here they name their range.
-  {
-    std::vector<uint32_t> object_of(ranges.size(), 0);
-    std::vector<uint64_t> fingerprint;
-    for (size_t i = 0; i < ranges.size(); ++i) {
-      const bool same = i > 0 && s.transforms[ranges[i].transform].modelview ==
-                                     s.transforms[ranges[i - 1].transform].modelview;
-      if (!same) fingerprint.push_back(0);
-      object_of[i] = uint32_t(fingerprint.size() - 1);
-      fingerprint.back() = mix64(fingerprint.back() ^ meshes[i]->fingerprint);
-    }
-    range_of_triangle.resize(f.triangles.size());
-    for (size_t t = 0; t < f.triangles.size(); ++t) {
-      range_of_triangle[t] = f.triangles[t].object;
-      f.triangles[t].object = object_of[range_of_triangle[t]];
-    }
-    if (needs & kNeedObjects) {
-      std::unordered_map<uint64_t, uint32_t> seen;
-      f.objects.resize(fingerprint.size());
-      for (size_t o = 0; o < fingerprint.size(); ++o) {
-        // Identical geometry drawn twice gets two ids, in drawing order.
-        f.objects[o].id = mix64(fingerprint[o] + seen[fingerprint[o]]++ * 0x9e3779b97f4a7c15ull);
-        f.objects[o].cached = true;
+  // Objects, with ids from the object-space data: stable while they move.
+  if (needs & kNeedObjects) {
+    for (size_t i = 0; i < nr; ++i)
+      if (!mesh[i]->has_fingerprint) {
+        mesh[i]->fingerprint = objectFingerprint(s, ranges[i]);
+        mesh[i]->has_fingerprint = true;
       }
-      for (size_t i = 0; i < ranges.size(); ++i) {
-        Object& o = f.objects[object_of[i]];
-        if (o.batch_count == 0) {
-          o.transform = ranges[i].transform;
-          o.first_batch = ranges[i].first_batch;
-        }
-        o.batch_count += ranges[i].batch_count;
-        o.cached = o.cached && hit[i];
-      }
-      uint32_t t = 0;
-      for (size_t o = 0; o < f.objects.size(); ++o) {
-        f.objects[o].first_triangle = t;
-        while (t < f.triangles.size() && f.triangles[t].object == o) ++t;
-        f.objects[o].triangle_count = t - f.objects[o].first_triangle;
-      }
-      f.computed |= kNeedObjects;
+    std::vector<uint64_t> object_fp(object_count, 0);
+    for (size_t i = 0; i < nr; ++i) object_fp[object_of[i]] = mix64(object_fp[object_of[i]] ^ mesh[i]->fingerprint);
+    std::unordered_map<uint64_t, uint32_t> seen;
+    f.objects.assign(object_count, Object{});
+    for (size_t o = 0; o < object_count; ++o) {
+      // Identical geometry drawn twice gets two ids, in drawing order.
+      f.objects[o].id = mix64(object_fp[o] + seen[object_fp[o]]++ * 0x9e3779b97f4a7c15ull);
+      f.objects[o].cached = true;
     }
+    for (size_t i = 0; i < nr; ++i) {
+      Object& o = f.objects[object_of[i]];
+      if (o.batch_count == 0) {
+        o.transform = ranges[i].transform;
+        o.first_batch = ranges[i].first_batch;
+        o.first_triangle = tri_base[i];
+      }
+      o.batch_count += ranges[i].batch_count;
+      o.triangle_count += tri_base[i + 1] - tri_base[i];
+      o.cached = o.cached && hit[i];
+    }
+    f.computed |= kNeedObjects;
   }
 
-  // Edges, by bucketing each half-edge (and segment) under its smaller
-  // location: no hash table, and buckets are as small as vertex degrees.
-  if (want_edges) {
-    const size_t nt = f.triangles.size(), ns = f.segments.size(), nl = f.locations.size();
-    std::vector<uint32_t> bucket(nl + 1, 0);
-    struct HalfEdge { uint32_t hi, ref; };  // ref: 3 * triangle + corner, or kSegment | segment
-    constexpr uint32_t kSegment = 0x80000000u;
-    auto ends = [&](uint32_t ref, uint32_t& a, uint32_t& b) {
-      if (ref & kSegment) {
-        const Segment& sg = f.segments[ref & ~kSegment];
-        a = f.vertices[sg.v[0]].location, b = f.vertices[sg.v[1]].location;
-      } else {
-        const Triangle& t = f.triangles[ref / 3];
-        a = f.vertices[t.v[ref % 3]].location, b = f.vertices[t.v[(ref % 3 + 1) % 3]].location;
-      }
-    };
-    auto each = [&](auto&& fn) {
-      for (uint32_t t = 0; t < nt; ++t)
-        if (!(f.triangles[t].flags & kTriangleDegenerate))
-          for (uint32_t k = 0; k < 3; ++k) fn(3 * t + k);
-      for (uint32_t i = 0; i < ns; ++i) fn(kSegment | i);
-    };
-    each([&](uint32_t ref) {
-      uint32_t a, b;
-      ends(ref, a, b);
-      if (a != b) bucket[std::min(a, b) + 1]++;
-    });
-    for (size_t l = 0; l < nl; ++l) bucket[l + 1] += bucket[l];
-    std::vector<HalfEdge> half(bucket[nl]);
-    {
-      std::vector<uint32_t> fill(bucket.begin(), bucket.end() - 1);
-      each([&](uint32_t ref) {
-        uint32_t a, b;
-        ends(ref, a, b);
-        if (a != b) half[fill[std::min(a, b)]++] = {std::max(a, b), ref};
-      });
-    }
-    std::vector<uint32_t> edge_of_half(half.size());
-    for (size_t l = 0; l < nl; ++l) {
-      const uint32_t first = bucket[l], last = bucket[l + 1];
-      const bool sorted = last - first > 32;  // a fan's centre: sort instead of scanning
-      if (sorted)
-        std::sort(half.begin() + first, half.begin() + last,
-                  [](const HalfEdge& x, const HalfEdge& y) { return x.hi < y.hi || (x.hi == y.hi && x.ref < y.ref); });
-      for (uint32_t i = first; i < last; ++i) {
-        uint32_t e = kNone;
-        if (sorted) {
-          if (i > first && half[i - 1].hi == half[i].hi) e = edge_of_half[i - 1];
-        } else {
-          for (uint32_t j = first; j < i && e == kNone; ++j)
-            if (half[j].hi == half[i].hi) e = edge_of_half[j];
-        }
-        if (e == kNone) {
-          e = uint32_t(f.edges.size());
-          Edge ed;
-          ed.location = {uint32_t(l), half[i].hi};
-          f.edges.push_back(ed);
-        }
-        edge_of_half[i] = e;
-        const uint32_t ref = half[i].ref;
-        if (ref & kSegment) {
-          f.segments[ref & ~kSegment].edge = e;
-          f.edges[e].flags |= kEdgeDrawn;
-        } else {
-          f.triangles[ref / 3].edge[ref % 3] = e;
-          f.edges[e].face_count++;
-        }
-      }
-    }
-    uint32_t total = 0;
-    for (Edge& e : f.edges) {
-      e.first_face = total;
-      total += e.face_count;
-      e.face_count = 0;
-    }
-    f.edge_faces.resize(total);
-    for (uint32_t t = 0; t < nt; ++t)
-      for (int k = 0; k < 3; ++k)
-        if (const uint32_t e = f.triangles[t].edge[k]; e != kNone) {
-          Edge& ed = f.edges[e];
-          f.edge_faces[ed.first_face + ed.face_count++] = t;
-        }
-    for (Edge& e : f.edges) {
-      if (e.face_count == 1) { e.flags |= kEdgeBoundary; f.boundary++; }
-      if (e.face_count >= 3) { e.flags |= kEdgeNonManifold; f.nonmanifold++; }
-    }
-    f.computed |= kNeedEdges;
-    timer.done("edges");
-  }
-
-  // Face normals from the eye-space locations, in the program's winding.
-  std::vector<D3> face_normal_d;
+  // Face normals from the eye-space locations, in the program's winding,
+  // and facing (while the edges may still be being built).
+  const bool want_sil = needs & kNeedSilhouettes, want_crease = needs & kNeedCreases;
   if (needs & kNeedFaceNormals) {
-    f.face_normals.resize(f.triangles.size());
-    face_normal_d.assign(f.triangles.size(), {0, 0, 0});
-    for (size_t t = 0; t < f.triangles.size(); ++t) {
-      Triangle& tr = f.triangles[t];
-      if (tr.flags & kTriangleDegenerate) { f.face_normals[t] = {0, 0, 0}; continue; }
-      const D3& a = eye_of_location[f.vertices[tr.v[0]].location];
-      const D3& b = eye_of_location[f.vertices[tr.v[1]].location];
-      const D3& c = eye_of_location[f.vertices[tr.v[2]].location];
-      const D3 n = normalized(cross(sub(b, a), sub(c, a)));
-      face_normal_d[t] = n;
-      f.face_normals[t] = toFloat(n);
-      if (n[0] == 0 && n[1] == 0 && n[2] == 0) tr.flags |= kTriangleZeroArea;
-    }
+    computeFaceNormals(f, w, s, want_sil, !edges_threaded);
     f.computed |= kNeedFaceNormals;
     timer.done("face_normals");
   }
 
-  // Silhouettes and creases, per edge, with the faces' windings made
-  // consistent across the edge first.
-  const bool want_sil = needs & kNeedSilhouettes, want_crease = needs & kNeedCreases;
+  if (edge_thread.joinable()) edge_thread.join();
+  else buildMissingEdges(sc.edge_work[0]);
+  if (cache)
+    for (uint32_t i : missing_edges) cache->refresh(keys[i]);
+  if (want_edges && !keep_topology) {
+    assembleEdges(f, w, sc, ranges, mesh, re, loc_base, tri_base, seg_base, nloc, all_one_to_one, !cache);
+    timer.done("edges");
+  }
+  if (want_edges) f.computed |= kNeedEdges;
+
   if (want_sil || want_crease) {
-    const double crease = options.crease_degrees * M_PI / 180.0;
-    // Facing: dot of the normal with the direction to the eye (perspective:
-    // the eye at the origin; orthographic: +z).
-    std::vector<int8_t> facing(f.triangles.size(), 0);
-    if (want_sil) {
-      for (size_t t = 0; t < f.triangles.size(); ++t) {
-        Triangle& tr = f.triangles[t];
-        if (tr.flags & (kTriangleDegenerate | kTriangleZeroArea)) continue;
-        const D3& n = face_normal_d[t];
-        const Transform& xf = s.transforms[ranges[range_of_triangle[t]].transform];
-        const D3& p = eye_of_location[f.vertices[tr.v[0]].location];
-        const double d = isOrthographic(xf.projection) ? n[2] : -dot(n, p);
-        facing[t] = d > 0 ? 1 : (d < 0 ? -1 : 0);
-        if (facing[t] > 0) tr.flags |= kTriangleFront;
-      }
-    }
-    // +1 when triangle t runs a -> b, -1 when b -> a.
-    auto direction = [&](uint32_t t, uint32_t a, uint32_t b) {
-      const Triangle& tr = f.triangles[t];
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t p = f.vertices[tr.v[k]].location, q = f.vertices[tr.v[(k + 1) % 3]].location;
-        if (p == a && q == b) return 1;
-        if (p == b && q == a) return -1;
-      }
-      return 0;
-    };
-    for (Edge& e : f.edges) {
-      // Only an edge with exactly two faces has a well-defined pair of
-      // neighbours; non-manifold edges (coincident or fin faces) stay unflagged.
-      if (e.face_count != 2) continue;
-      const uint32_t f0 = f.edge_faces[e.first_face];
-      const int d0 = direction(f0, e.location[0], e.location[1]);
-      const D3& n0 = face_normal_d[f0];
-      for (uint32_t k = 1; k < e.face_count; ++k) {
-        const uint32_t fk = f.edge_faces[e.first_face + k];
-        // Consistent windings traverse a shared edge in opposite directions.
-        const double flip = direction(fk, e.location[0], e.location[1]) == d0 ? -1.0 : 1.0;
-        if (want_sil && facing[f0] != 0 && facing[fk] != 0 && facing[f0] != flip * facing[fk]) e.flags |= kEdgeSilhouette;
-        if (want_crease) {
-          const D3& nk = face_normal_d[fk];
-          if ((n0[0] || n0[1] || n0[2]) && (nk[0] || nk[1] || nk[2])) {
-            const D3 m = {flip * nk[0], flip * nk[1], flip * nk[2]};
-            if (std::atan2(length(cross(n0, m)), dot(n0, m)) > crease) e.flags |= kEdgeCrease;
-          }
-        }
-      }
-      if (e.flags & kEdgeSilhouette) f.silhouettes++;
-      if (e.flags & kEdgeCrease) f.creases++;
-    }
+    computeEdgeFlags(f, w, want_sil, want_crease, options.crease_degrees);
     if (want_sil) f.computed |= kNeedSilhouettes;
     if (want_crease) f.computed |= kNeedCreases;
     timer.done("flags");
   }
-
-  // Smooth normals per triangle corner: angle-weighted face normals of the
-  // triangles around the location, except across creases.
   if (needs & kNeedSmoothNormals) {
-    const double cos_crease = std::cos(options.crease_degrees * M_PI / 180.0);
-    std::vector<uint32_t> first(f.locations.size() + 1, 0), around;
-    for (const Triangle& t : f.triangles)
-      if (!(t.flags & kTriangleDegenerate))
-        for (uint32_t v : t.v) first[f.vertices[v].location + 1]++;
-    for (size_t l = 0; l < f.locations.size(); ++l) first[l + 1] += first[l];
-    around.resize(first.back());
-    std::vector<uint32_t> fill(first.begin(), first.end() - 1);
-    for (uint32_t t = 0; t < f.triangles.size(); ++t)
-      if (!(f.triangles[t].flags & kTriangleDegenerate))
-        for (uint32_t v : f.triangles[t].v) around[fill[f.vertices[v].location]++] = t;
-    auto cornerAngle = [&](uint32_t t, uint32_t loc) {
-      const Triangle& tr = f.triangles[t];
-      int k = 0;
-      while (k < 3 && f.vertices[tr.v[k]].location != loc) ++k;
-      const D3 p = toDouble(f.locations[loc]);
-      const D3 a = sub(toDouble(f.locations[f.vertices[tr.v[(k + 1) % 3]].location]), p);
-      const D3 b = sub(toDouble(f.locations[f.vertices[tr.v[(k + 2) % 3]].location]), p);
-      return std::atan2(length(cross(a, b)), dot(a, b));
-    };
-    f.corner_normals.assign(f.triangles.size() * 3, {0, 0, 0});
-    for (uint32_t t = 0; t < f.triangles.size(); ++t) {
-      const Triangle& tr = f.triangles[t];
-      const D3& nt = face_normal_d[t];
-      for (int k = 0; k < 3; ++k) {
-        if (tr.flags & kTriangleDegenerate) { f.corner_normals[3 * t + k] = f.face_normals[t]; continue; }
-        const uint32_t loc = f.vertices[tr.v[k]].location;
-        D3 sum = {0, 0, 0};
-        for (uint32_t a = first[loc]; a < first[loc + 1]; ++a) {
-          const uint32_t u = around[a];
-          const D3& nu = face_normal_d[u];
-          if (u != t && dot(nu, nt) < cos_crease) continue;
-          const double w = cornerAngle(u, loc);
-          sum = {sum[0] + w * nu[0], sum[1] + w * nu[1], sum[2] + w * nu[2]};
-        }
-        const D3 n = normalized(sum);
-        f.corner_normals[3 * t + k] = (n[0] || n[1] || n[2]) ? toFloat(n) : f.face_normals[t];
-      }
-    }
+    computeSmoothNormals(f, w, options.crease_degrees);
     f.computed |= kNeedSmoothNormals;
     timer.done("smooth_normals");
   }
-
-  // Window coordinates per vertex with its batch's projection and viewport.
   if (needs & kNeedScreen) {
-    f.screen.resize(f.vertices.size());
-    for (size_t v = 0; v < f.vertices.size(); ++v) {
-      const Transform& xf = s.transforms[s.batches[f.vertices[v].batch].transform];
-      const auto& p = f.locations[f.vertices[v].location];
-      const auto c = mul4(xf.projection, {p[0], p[1], p[2], 1.0});
-      // Behind the eye, or not in front of the near plane: no division.
-      if (!(c[3] > 0) || c[2] < -c[3]) {
-        f.screen[v] = {0, 0, 0, float(std::min(c[3], 0.0))};
-        continue;
-      }
-      const double x = c[0] / c[3], y = c[1] / c[3], z = c[2] / c[3];
-      const auto& vp = xf.viewport;
-      const auto& dr = xf.depth_range;
-      auto finite = [](double d) { return float(std::isfinite(d) ? std::clamp(d, -1e30, 1e30) : 0.0); };
-      f.screen[v] = {finite(vp[0] + (x + 1) * 0.5 * vp[2]), finite(vp[1] + (y + 1) * 0.5 * vp[3]),
-                     finite(dr[0] + (z + 1) * 0.5 * (dr[1] - dr[0])), finite(c[3])};
-    }
+    computeScreen(f, s);
     f.computed |= kNeedScreen;
     timer.done("screen");
   }
-}
 
-bool clipScreenSegment(const Stream& s, const Frame& f, uint32_t v0, uint32_t v1, std::array<float, 3>& a,
-                       std::array<float, 3>& b) {
-  if (v0 >= f.vertices.size() || v1 >= f.vertices.size()) return false;
-  const Transform& xf = s.transforms[s.batches[f.vertices[v0].batch].transform];
-  auto clip = [&](uint32_t v) {
-    const auto& p = f.locations[f.vertices[v].location];
-    return mul4(xf.projection, {p[0], p[1], p[2], 1.0});
-  };
-  std::array<double, 4> c0 = clip(v0), c1 = clip(v1);
-  // Distance to the near plane (z = -w) in clip space: inside when >= 0.
-  const double d0 = c0[2] + c0[3], d1 = c1[2] + c1[3];
-  if (d0 < 0 && d1 < 0) return false;
-  auto lerp = [](const std::array<double, 4>& p, const std::array<double, 4>& q, double t) {
-    return std::array<double, 4>{p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1]), p[2] + t * (q[2] - p[2]),
-                                 p[3] + t * (q[3] - p[3])};
-  };
-  if (d0 < 0) c0 = lerp(c0, c1, d0 / (d0 - d1));
-  if (d1 < 0) c1 = lerp(c1, c0, d1 / (d1 - d0));
-  if (!(c0[3] > 0) || !(c1[3] > 0)) return false;  // the eye itself lies on the segment
-  auto window = [&](const std::array<double, 4>& c, std::array<float, 3>& out) {
-    const auto& vp = xf.viewport;
-    const auto& dr = xf.depth_range;
-    auto finite = [](double d) { return float(std::isfinite(d) ? std::clamp(d, -1e30, 1e30) : 0.0); };
-    out = {finite(vp[0] + (c[0] / c[3] + 1) * 0.5 * vp[2]), finite(vp[1] + (c[1] / c[3] + 1) * 0.5 * vp[3]),
-           finite(dr[0] + (c[2] / c[3] + 1) * 0.5 * (dr[1] - dr[0]))};
-  };
-  window(c0, a);
-  window(c1, b);
-  return true;
-}
-
-std::string checkFrame(const Frame& f) {
-  const size_t nl = f.locations.size(), nv = f.vertices.size();
-  for (size_t v = 0; v < nv; ++v) {
-    const Vertex& x = f.vertices[v];
-    if (x.location >= nl) return "vertex " + std::to_string(v) + ": location out of range";
-    if (x.normal != kNone && x.normal >= f.normals.size()) return "vertex " + std::to_string(v) + ": normal out of range";
-    if (x.color != kNone && x.color >= f.colors.size()) return "vertex " + std::to_string(v) + ": colour out of range";
-    if (x.texcoord != kNone && x.texcoord >= f.texcoords.size())
-      return "vertex " + std::to_string(v) + ": texcoord out of range";
+  f.cache_hits = hits;
+  if (cache && shortcuts) {
+    w.frame = &f;
+    w.stamp = ++g_stamp;
+    f.build_stamp = w.stamp;
+    w.frame_signature = frame_sig;
+    w.layout_signature = all_one_to_one ? layout_sig : 0;
   }
-  const bool edges = f.computed & kNeedEdges;
-  uint64_t degenerate = 0;
-  for (size_t t = 0; t < f.triangles.size(); ++t) {
-    const Triangle& tr = f.triangles[t];
-    const std::string at = "triangle " + std::to_string(t) + ": ";
-    for (uint32_t v : tr.v)
-      if (v >= nv) return at + "vertex out of range";
-    if ((f.computed & kNeedObjects) && tr.object >= f.objects.size()) return at + "object out of range";
-    const uint32_t l[3] = {f.vertices[tr.v[0]].location, f.vertices[tr.v[1]].location, f.vertices[tr.v[2]].location};
-    const bool distinct = l[0] != l[1] && l[1] != l[2] && l[0] != l[2];
-    if (distinct == bool(tr.flags & kTriangleDegenerate)) return at + "degenerate flag wrong";
-    if (!distinct) {
-      degenerate++;
-      for (uint32_t e : tr.edge)
-        if (e != kNone) return at + "degenerate but in adjacency";
-      continue;
-    }
-    if (!edges) continue;
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t e = tr.edge[k];
-      if (e >= f.edges.size()) return at + "edge out of range";
-      const Edge& ed = f.edges[e];
-      const uint32_t a = std::min(l[k], l[(k + 1) % 3]), b = std::max(l[k], l[(k + 1) % 3]);
-      if (ed.location[0] != a || ed.location[1] != b) return at + "edge does not join its corners";
-      bool listed = false;
-      for (uint32_t i = 0; i < ed.face_count; ++i) listed |= f.edge_faces[ed.first_face + i] == t;
-      if (!listed) return at + "not among its edge's faces";
-    }
-  }
-  if (degenerate != f.degenerate) return "degenerate count wrong";
-  if (edges) {
-    uint64_t boundary = 0, nonmanifold = 0;
-    for (size_t e = 0; e < f.edges.size(); ++e) {
-      const Edge& ed = f.edges[e];
-      const std::string at = "edge " + std::to_string(e) + ": ";
-      if (ed.location[0] >= ed.location[1] || ed.location[1] >= nl) return at + "bad locations";
-      if (uint64_t(ed.first_face) + ed.face_count > f.edge_faces.size()) return at + "faces out of range";
-      for (uint32_t i = 0; i < ed.face_count; ++i)
-        if (f.edge_faces[ed.first_face + i] >= f.triangles.size()) return at + "face out of range";
-      if ((ed.face_count == 1) != bool(ed.flags & kEdgeBoundary)) return at + "boundary flag wrong";
-      if ((ed.face_count >= 3) != bool(ed.flags & kEdgeNonManifold)) return at + "non-manifold flag wrong";
-      if (ed.face_count == 0 && !(ed.flags & kEdgeDrawn)) return at + "no faces and not drawn";
-      boundary += ed.face_count == 1;
-      nonmanifold += ed.face_count >= 3;
-    }
-    if (boundary != f.boundary || nonmanifold != f.nonmanifold) return "edge counts wrong";
-  }
-  if ((f.computed & kNeedFaceNormals) && f.face_normals.size() != f.triangles.size()) return "face normals missing";
-  if ((f.computed & kNeedScreen) && f.screen.size() != nv) return "screen positions missing";
-  for (const auto& p : f.screen)
-    for (float c : p)
-      if (!std::isfinite(c)) return "screen position not finite";
-  return {};
 }
 
 }  // namespace restyle::scene

@@ -7,7 +7,7 @@
 // buildFrame() computes only what the needs mask asks for (and what that
 // implies), and reuses the object-space meshes of geometry that did not
 // change since an earlier frame from a FrameCache. Plain data, no GL or
-// Vulkan types.
+// Vulkan types. Internals: build_internal.h.
 #pragma once
 
 #include <array>
@@ -49,6 +49,19 @@ struct BuildOptions {
   // Welding tolerance, relative to the size of the geometry welded: points
   // closer than tolerance * extent weld; so does a scene and the same scene
   // scaled by any factor. Never below a few float ulps of the coordinates.
+  // Welding is in two stages, each point joining the earliest location
+  // within the tolerance (or becoming one):
+  //  - each object (a run of batches under one modelview and projection)
+  //    in object space (x/w, y/w, z/w), relative to the object's own
+  //    extent: the mesh the FrameCache keeps;
+  //  - then those locations in eye space across the whole frame (objects
+  //    of one projection and viewport), relative to the extent of all of
+  //    them: a cube drawn as six quads has 8 locations, and a tiny object
+  //    in a huge scene may weld to itself.
+  // An object whose eye-space box, grown by the tolerance, meets no other
+  // object's, and whose modelview provably keeps its locations more than
+  // the tolerance apart, cannot weld in the second stage: it skips it (and
+  // keeps its cached edges), with exactly the result the weld would give.
   double weld_tolerance = 1e-6;
   double crease_degrees = 60.0;
 };
@@ -142,6 +155,15 @@ struct Frame {
   std::vector<Object> objects;
   uint64_t cache_hits = 0;
 
+  // Set by buildFrame when it built this Frame through a FrameCache (0
+  // otherwise). The next buildFrame into the same Frame with the same cache
+  // then keeps whatever did not change: everything when neither the
+  // geometry nor the matrices did, the topology (vertices, triangles,
+  // segments, points, edges, edge_faces, attributes) when only matrices
+  // did. A Frame edited in between must be clear()ed (which resets this)
+  // before it is built into again.
+  uint64_t build_stamp = 0;
+
   void clear();
 };
 
@@ -149,8 +171,11 @@ class FrameCache;
 
 // Builds frame from stream with only the steps options.needs implies.
 // cache may be null; when given, objects whose data did not change since it
-// last saw them (same source id and version, or the same content
-// fingerprint) reuse their object-space mesh, edges and adjacency.
+// last saw them (the same content: source ids and versions are not enough,
+// see build.cpp) reuse their object-space mesh, edges and adjacency, and a
+// frame built again into the same Frame keeps what did not change (see
+// Frame::build_stamp). Large frames use a second thread for some steps;
+// the result does not depend on it.
 void buildFrame(const Stream& stream, const BuildOptions& options, Frame& frame, FrameCache* cache = nullptr);
 
 // Checks the Frame's structure (every index in range, faces reference their
@@ -163,7 +188,9 @@ bool clipScreenSegment(const Stream& stream, const Frame& frame, uint32_t v0, ui
                        std::array<float, 3>& a, std::array<float, 3>& b);
 
 // Object-space meshes of earlier frames, least recently used dropped first
-// once over the byte budget.
+// once over the byte budget, and the working arrays of the last frame built
+// through it (not counted in the budget). Not thread-safe: one cache per
+// thread that builds frames.
 class FrameCache {
  public:
   explicit FrameCache(size_t max_bytes = size_t(256) << 20) : max_bytes_(max_bytes) {}
@@ -171,12 +198,19 @@ class FrameCache {
   size_t entries() const { return map_.size(); }
   void clear();
 
-  struct Mesh;  // defined in build.cpp
+  struct Mesh;  // defined in build_internal.h
+  struct Work;  // the last frame built through this cache; defined in cache.cpp
   // Internal: used by buildFrame.
   std::shared_ptr<const Mesh> find(uint64_t key);
   std::shared_ptr<const Mesh> insert(uint64_t key, Mesh&& mesh);
+  // Internal: recounts the bytes of an entry buildFrame added to (then
+  // drops others, least recently used first, while over the budget).
+  void refresh(uint64_t key);
+  // Internal: buildFrame's working memory for the last frame it built here.
+  Work& work();
 
  private:
+  std::shared_ptr<Work> work_;
   size_t max_bytes_, bytes_ = 0;
   std::list<uint64_t> lru_;
   std::unordered_map<uint64_t, std::pair<std::list<uint64_t>::iterator, std::shared_ptr<Mesh>>> map_;

@@ -1,12 +1,21 @@
-// Welding points within a tolerance with a hash grid (internal to scene/).
+// Welding points within a tolerance with a hash grid, and hashing (internal
+// to scene/).
 //
-// The grid's cells are kCellsPerTolerance tolerances wide, so a point is
-// within one tolerance of at most one face of its cell per axis: it looks in
-// its own cell and in the neighbour across each face it is near (1 cell
-// usually, 8 at most). Any earlier point within the tolerance is found
-// wherever the two fall relative to the cells; a point welds to the first
-// representative found within the tolerance, so two points that weld are
+// The grid's cells are 32 search radii wide (the radius is the tolerance,
+// or the probe distance when that is larger), so a point is within one
+// radius of at most one face of its cell per axis: it looks in its own cell
+// and in the neighbour across each face it is near (1 cell usually, 8 at
+// most). Any earlier point within the tolerance is found wherever the two
+// fall relative to the cells. A point welds to the earliest representative
+// within the tolerance (so the result does not depend on the cells, and a
+// point met again welds where it welded before); two points that weld are
 // never farther apart than twice the tolerance.
+//
+// Representatives are always more than the tolerance apart (a point within
+// the tolerance of one welds to it). With a probe distance, the welder also
+// measures how far apart they are: nearestMiss() is the smallest distance
+// between two representatives, or at least the probe distance; the Frame
+// builder uses it to prove that a transformed object cannot weld to itself.
 #pragma once
 
 #include <array>
@@ -26,8 +35,23 @@ inline uint64_t mix64(uint64_t x) {
   return x;
 }
 
-// Hashes bytes (8 at a time); seed chains calls.
+// Fetches the cache line holding p. (An asm statement: a function that
+// only calls __builtin_prefetch can be taken for a pure function, and calls
+// to it dropped.)
+inline void prefetchLine(const void* p) {
+#if defined(__x86_64__) || defined(__i386__)
+  asm volatile("prefetcht0 %0" : : "m"(*static_cast<const char*>(p)));
+#else
+  __builtin_prefetch(p);
+#endif
+}
+
+// Hashes bytes (8 at a time); seed chains calls. Object ids come from it:
+// its values are kept from version to version.
 uint64_t hashBytes(const void* data, size_t n, uint64_t seed);
+// Hashes bytes for cache keys: long inputs go through eight 64-bit lanes of
+// multiply-accumulate (AVX2 or SSE2 where available), at memory speed.
+uint64_t hashBulk(const void* data, size_t n, uint64_t seed);
 
 // The tolerance for a set of points: relative to the extent of their
 // bounding box (scale-invariant), and never below a few float ulps of the
@@ -37,36 +61,62 @@ double weldTolerance(double relative, const double* lo, const double* hi);
 
 class GridWelder {
  public:
-  static constexpr double kCellsPerTolerance = 16.0;
+  static constexpr double kCellsPerRadius = 32.0;
+  static constexpr uint32_t kSkipped = 0xffffffffu;
 
-  // Starts a new weld of about `expected` points. tolerance 0 welds exact
-  // duplicates only. Reuses its memory across calls.
-  void reset(size_t expected, double tolerance);
+  // Starts a new weld of about `expected` representatives. tolerance 0
+  // welds exact duplicates only. probe > tolerance also measures the
+  // distances between representatives up to probe (nearestMiss). `points`
+  // is the array weldRange() indexes (it must stay alive and unchanged
+  // until the next reset), or null. Reuses its memory across calls.
+  void reset(size_t expected, double tolerance, const std::array<double, 3>* points = nullptr, double probe = 0);
 
-  // Returns the representative index of p: an earlier point's index when one
-  // lies within the tolerance in the same group, else `index` itself (p
-  // becomes a representative). Points of different groups never weld.
-  // p must be finite.
+  // Returns the representative of p: the earliest representative of the
+  // same group within the tolerance, else `index` (p becomes a
+  // representative under that number; numbers must increase from call to
+  // call). Points of different groups never weld. p must be finite.
   uint32_t weld(const std::array<double, 3>& p, uint32_t index, uint32_t group = 0);
+  // Fetches the cells weld(p) will read.
+  void prefetch(const std::array<double, 3>& p) const;
+  // The same in two steps: where p falls (computed once), then the weld.
+  struct Where {
+    int32_t cell[3];
+    int8_t near[3];  // -1 / +1: within the radius of the lower / upper face; 0: neither
+  };
+  void locate(const std::array<double, 3>& p, Where& w) const;
+  void prefetchHome(const Where& w) const;
+  uint32_t weldAt(const std::array<double, 3>& p, const Where& w, uint32_t index, uint32_t group = 0);
 
+  // Welds points[first .. first + n) in order, each result into rep[i], each
+  // point numbered by its index; a point whose x is NaN is skipped (rep
+  // kSkipped). Looks ahead to fetch the cells early.
+  void weldRange(uint32_t first, uint32_t n, uint32_t group, uint32_t* rep);
+
+  // The smallest distance between two representatives found so far within
+  // the probe distance; the probe distance (or more) when none.
+  double nearestMiss() const;
+  size_t representatives() const { return reps_.size(); }
 
  private:
-  // 16 bytes: cell coordinates fit in 32 bits (the tolerance is at least a
-  // few ulps of the coordinates; exact mode clamps, and a shared chain only
-  // costs a distance test). Groups share cells and are told apart per point.
+  // 8 bytes: 32 bits of the hash of the cell's coordinates (which also
+  // place it in the table) and its first representative. Two cells with
+  // the same bits share one chain, which only costs distance tests.
   struct Cell {
-    int32_t x, y, z;
-    uint32_t head;  // first representative in the cell (kEmpty: unused slot)
+    uint32_t tag, head;  // head kEmpty: unused slot
   };
   struct Rep {
     std::array<double, 3> p;
     uint32_t index, next, group;
   };
-  uint32_t* findCell(int32_t x, int32_t y, int32_t z, bool insert);
+  void prefetchAt(const Where& w) const;
+  uint32_t* findCell(uint32_t tag, bool insert);
+  static uint32_t cellTag(int32_t x, int32_t y, int32_t z);
   void grow();
 
-  double tolerance_ = 0, cell_ = 1, inv_cell_ = 1;
-  std::vector<Cell> cells_;
+  const std::array<double, 3>* points_ = nullptr;
+  double tolerance_ = 0, radius_ = 0, cell_ = 1, inv_cell_ = 1;
+  double miss2_ = 0;  // smallest squared distance found in (tolerance, radius]
+  std::vector<Cell> cells_, spare_;
   size_t used_ = 0;
   std::vector<Rep> reps_;
 };

@@ -3,7 +3,10 @@
 // splitting a vertex's attributes leaves position-welded edges unchanged;
 // and comparisons against an independent O(n^2) brute-force reference
 // (frame_testing.h) for edges, facing, silhouettes, creases, face, vertex and
-// corner normals and screen positions on random views.
+// corner normals and screen positions on random views. And the builder's
+// shortcuts (objects that can weld with nothing taken one to one, a frame
+// built again into the same Frame keeping what did not change) against the
+// full eye-space weld, array for array.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "scene/build_hooks.h"
 #include "scene/frame.h"
 #include "tests/unit/frame_expect.h"
 #include "tests/unit/frame_testing.h"
@@ -481,6 +485,267 @@ TEST(FrameProperties, CachedFramesEqualUncachedOnes) {
     EXPECT_LE(cache.bytes(), size_t(1) << 20);
   }
   EXPECT_GT(hits, 0u) << "nothing was ever reused";
+}
+
+// ---------------------------------------------------------------------------
+// The shortcuts against the full eye-space weld
+
+// A frame built with every shortcut turned off: every range welded in eye
+// space, nothing kept from an earlier frame.
+Frame fullWeld(const Stream& s, const BuildOptions& o) {
+  setBuildShortcuts(false);
+  Frame f;
+  buildFrame(s, o, f);
+  setBuildShortcuts(true);
+  return f;
+}
+
+// Builds with and without the shortcuts; every array must agree.
+void expectShortcutsAgree(const Stream& s, const BuildOptions& o = options()) {
+  const Frame fast = built(s, o);
+  EXPECT_EQ(diffFrames(fullWeld(s, o), fast), "");
+}
+
+struct Stats {
+  uint64_t one_to_one = 0, welded = 0, kept_frames = 0, kept_topologies = 0;
+};
+Stats statsSince(const BuildStats& before) {
+  const BuildStats& now = buildStats();
+  return {now.one_to_one_ranges - before.one_to_one_ranges, now.welded_ranges - before.welded_ranges,
+          now.kept_frames - before.kept_frames, now.kept_topologies - before.kept_topologies};
+}
+
+TEST(FrameShortcuts, IsolatedObjectsAreTakenOneToOne) {
+  Rng rng(60);
+  for (const NamedMesh& nm : testMeshes())
+    for (int i = 0; i < 3; ++i) {
+      SCOPED_TRACE(nm.name + ", view " + std::to_string(i));
+      const RandomView v = randomView(rng, i);
+      for (const Mesh& m : {nm.mesh, soup(nm.mesh)}) {
+        StreamBuilder b(v.view);
+        b.addTriangles(m, v.modelview);
+        const BuildStats before = buildStats();
+        expectShortcutsAgree(b.stream, options(kNeedAll, v.crease));
+        EXPECT_EQ(statsSince(before).one_to_one, 1u) << "one object alone: nothing to weld it to";
+      }
+    }
+}
+
+TEST(FrameShortcuts, OverlappingObjectsAreWelded) {
+  {
+    SCOPED_TRACE("two cubes sharing a face");
+    StreamBuilder b;
+    b.addTriangles(cube(), translate(-1, 0, -8) * rotate(20, 0, 1, 0));
+    b.addTriangles(cube(), translate(-1, 0, -8) * rotate(20, 0, 1, 0) * translate(2, 0, 0));
+    const BuildStats before = buildStats();
+    const Frame f = built(b.stream);
+    EXPECT_EQ(statsSince(before).welded, 2u);
+    EXPECT_EQ(f.locations.size(), 12u) << "the shared face's four corners weld";
+    EXPECT_EQ(f.nonmanifold, 5u) << "the shared face's sides and diagonal have four faces each";
+    expectShortcutsAgree(b.stream);
+  }
+  {
+    SCOPED_TRACE("the cube of six quads");
+    StreamBuilder b;
+    addCubeOfQuads(b, genericView());
+    const BuildStats before = buildStats();
+    const Frame f = built(b.stream);
+    EXPECT_EQ(statsSince(before).welded, 6u);
+    EXPECT_EQ(f.locations.size(), 8u);
+    EXPECT_EQ(f.edges.size(), 18u);
+    expectShortcutsAgree(b.stream);
+  }
+  {
+    SCOPED_TRACE("a sphere apart, a torus and a cube overlapping, a grid with lines apart");
+    StreamBuilder b;
+    b.addTriangles(icosphere(2), translate(-4, 0, -10));
+    b.addTriangles(torus(16, 8), translate(0.5, 0, -10) * rotate(30, 1, 0, 0));
+    b.addTriangles(coloredCube(), translate(1.2, 0.2, -10) * scale(0.5, 0.5, 0.5));
+    Mesh g = grid(4, 3);
+    g.lines = {0, 1, 1, 2, 2, 7, 5, 5};
+    g.points = {3, 8};
+    b.add(g, translate(4, 0, -10));
+    const BuildStats before = buildStats();
+    built(b.stream);
+    const Stats st = statsSince(before);
+    EXPECT_EQ(st.one_to_one, 2u);
+    EXPECT_EQ(st.welded, 2u);
+    for (uint32_t needs : {uint32_t(kNeedAll), uint32_t(kNeedEdges), uint32_t(kNeedLocations),
+                           uint32_t(kNeedSilhouettes | kNeedScreen)})
+      expectShortcutsAgree(b.stream, options(needs));
+  }
+}
+
+// Where the eye-space tolerance could merge an object's own locations, the
+// object is welded in eye space even when it is alone.
+TEST(FrameShortcuts, ObjectsTheModelviewSquashesAreWelded) {
+  struct Case {
+    const char* name;
+    Mat4 modelview;
+    bool one_to_one;
+  };
+  for (const Case& c : {Case{"rotated", translate(0, 0, -6) * rotate(40, 1, 2, 0), true},
+                        Case{"scaled 1e-3 uniformly", translate(0, 0, -6) * scale(1e-3, 1e-3, 1e-3), true},
+                        Case{"squashed 1e6:1", translate(0, 0, -8) * scale(1e3, 1, 1e-3), false},
+                        Case{"z collapsed", translate(0, 0, -5) * scale(1, 1, 0), false},
+                        Case{"far from the origin", translate(0, 0, -1e6) * translate(-1e6, 0, 0), false}}) {
+    SCOPED_TRACE(c.name);
+    StreamBuilder b(perspectiveView(0.001, 1e7));
+    b.addTriangles(icosphere(3), c.modelview);
+    const BuildStats before = buildStats();
+    built(b.stream);
+    EXPECT_EQ(statsSince(before).one_to_one, c.one_to_one ? 1u : 0u);
+    expectShortcutsAgree(b.stream);
+  }
+  // A tiny object in a huge scene: the scene's tolerance is larger than
+  // the gaps between its locations.
+  StreamBuilder b;
+  b.addTriangles(icosphere(2), translate(0, 0, -5) * scale(1e-4, 1e-4, 1e-4));
+  b.addTriangles(icosphere(2), translate(0, 0, -5e3) * scale(1e3, 1e3, 1e3));
+  const BuildStats before = buildStats();
+  const Frame f = built(b.stream);
+  EXPECT_EQ(statsSince(before).one_to_one, 1u);
+  EXPECT_LT(f.locations.size(), 2 * icosphere(2).positions.size());
+  expectShortcutsAgree(b.stream);
+}
+
+TEST(FrameShortcuts, StabilityScenesAgree) {
+  Rng rng(62);
+  std::vector<std::pair<std::string, Stream>> scenes;
+  {
+    StreamBuilder b(perspectiveView(1e3, 1e8));
+    b.addTriangles(transformed(cube(), translate(1e6, 1e6, 1e6) * scale(1e3, 1e3, 1e3)),
+                   translate(0, 0, -1e6) * rotate(30, 1, 0, 0) * translate(-1e6, -1e6, -1e6));
+    scenes.push_back({"data at 1e6", b.stream});
+  }
+  {
+    Mesh m = soup(bumpySphere(3));
+    for (auto& p : m.positions)
+      for (float& x : p) x += float(rng.uniform(-2e-7, 2e-7));
+    StreamBuilder b;
+    b.addTriangles(m, translate(0, 0, -5) * rotate(40, 1, 1, 0));
+    scenes.push_back({"jittered soup", b.stream});
+  }
+  {
+    Mesh m = icosphere(2);
+    m.positions[5] = {NAN, 0, 0};
+    m.positions[9] = {INFINITY, 1, 0};
+    m.positions[11] = {3e38f, 3e38f, 0};
+    StreamBuilder b;
+    b.addTriangles(m, translate(0, 0, -5) * scale(10, 10, 10));
+    b.addTriangles(cube(), translate(3, 0, -9));
+    scenes.push_back({"NaN, Inf and overflowing positions", b.stream});
+  }
+  {
+    StreamBuilder b;
+    b.addTriangles(transformed(torus(20, 10), scale(-1, 1, 1)), translate(0, 0, -6) * scale(-1, 1, 1));
+    b.addTriangles(cylinder(9), translate(0, 3, -6) * rotate(90, 1, 0, 0) * scale(1, 1, -1));
+    scenes.push_back({"mirrored", b.stream});
+  }
+  {
+    StreamBuilder b(orthoView(3));
+    Mesh h = heightfield(30, 20, 0.4);
+    b.addTriangles(h, rotate(-60, 1, 0, 0));
+    b.addTriangles(h, rotate(-60, 1, 0, 0) * translate(2, 0, 0));  // shares an edge with the first
+    scenes.push_back({"two heightfields sharing an edge", b.stream});
+  }
+  for (const auto& [name, s] : scenes) {
+    SCOPED_TRACE(name);
+    expectShortcutsAgree(s);
+    expectShortcutsAgree(s, options(kNeedEdges | kNeedCreases, 30.0));
+  }
+}
+
+// One Frame built again and again through one cache (as a frame loop
+// does): objects turning, moving into and out of each other, lists
+// recompiled, frames repeated unchanged, needs changing. Every frame equals
+// a fresh build with no shortcuts, and so does the same Frame built again
+// without a cache.
+TEST(FrameShortcuts, OneFrameBuiltAgainAndAgain) {
+  Rng rng(63);
+  FrameCache cache(size_t(4) << 20);
+  Frame reused, reused_uncached;
+  const Mesh meshes[3] = {bumpySphere(7, 2), torus(16, 8), coloredCube()};
+  uint32_t versions[3] = {1, 1, 1};
+  float bumps[3] = {0, 0, 0};
+  const BuildStats before = buildStats();
+  Stream s;
+  BuildOptions o = options();
+  for (int frame = 0; frame < 80; ++frame) {
+    SCOPED_TRACE("frame " + std::to_string(frame));
+    const uint32_t what = rng.below(10);
+    if (frame == 0 || what >= 2) {
+      // 0, 1: the same stream again; else move (and sometimes recompile).
+      if (what == 9) {
+        const uint32_t k = rng.below(3);
+        ++versions[k];
+        bumps[k] += 0.05f;
+      }
+      StreamBuilder b;
+      const double gap = 2.5 * std::cos(frame * 0.2);  // the objects meet and part
+      for (uint32_t j = 0; j < 3; ++j) {
+        if (frame > 0 && rng.below(20) == 0) continue;  // sometimes not drawn
+        Mesh m = meshes[j];
+        m.positions[0][1] += bumps[j];
+        b.addTriangles(m, translate((j - 1.0) * gap, 0, -9) * rotate(frame * 5.0 * (j + 1), 0.3, 1, 0.2),
+                       {SourceKind::DisplayList, j + 1, versions[j]});
+      }
+      if (b.stream.batches.empty()) continue;
+      s = b.stream;
+      if (rng.below(6) == 0) o = options(rng.below(kNeedAll + 1), rng.below(2) ? 60.0 : 25.0);
+      else if (rng.below(4) == 0) o = options();
+    }
+    buildFrame(s, o, reused, &cache);
+    EXPECT_EQ(soundness(s, reused, o), "");
+    buildFrame(s, o, reused_uncached);
+    const Frame reference = fullWeld(s, o);
+    EXPECT_EQ(diffFrames(reference, reused), "");
+    EXPECT_EQ(diffFrames(reference, reused_uncached), "");
+    if (frame % 7 == 3) {
+      // Edited by its user: cleared, then built again.
+      reused.triangles.clear();
+      reused.clear();
+    }
+  }
+  const Stats st = statsSince(before);
+  EXPECT_GT(st.kept_frames, 3u) << "unchanged frames were rebuilt";
+  EXPECT_GT(st.kept_topologies, 0u) << "frames where only matrices changed rebuilt their topology";
+  EXPECT_GT(st.one_to_one, 10u);
+  EXPECT_GT(st.welded, 10u);
+}
+
+// The static frame of the benchmark's cached build: built again, it keeps
+// everything, and says so only in its times and cache fields.
+TEST(FrameShortcuts, AnUnchangedFrameIsKept) {
+  StreamBuilder b;
+  addCubeOfQuads(b, genericView(), {SourceKind::DisplayList, 5, 1});
+  b.addTriangles(torus(20, 10), translate(4, 0, -9), {SourceKind::DisplayList, 6, 1});
+  FrameCache cache;
+  Frame f;
+  buildFrame(b.stream, options(), f, &cache);
+  const Frame first = f;
+  EXPECT_EQ(f.cache_hits, 5u) << "the six quads are one quad's data: the first misses, the others find it";
+  const BuildStats before = buildStats();
+  buildFrame(b.stream, options(), f, &cache);
+  EXPECT_EQ(statsSince(before).kept_frames, 1u);
+  EXPECT_EQ(f.cache_hits, 7u);
+  for (const Object& o : f.objects) EXPECT_TRUE(o.cached);
+  EXPECT_EQ(diffFrames(first, f), "");
+  EXPECT_EQ(diffFrames(fullWeld(b.stream, options()), f), "");
+  // A list recompiled: rebuilt.
+  Stream changed = b.stream;
+  changed.data[changed.batches.back().data_offset] += 0.5f;
+  changed.batches.back().source.version = 2;
+  buildFrame(changed, options(), f, &cache);
+  EXPECT_EQ(f.cache_hits, 6u);
+  EXPECT_EQ(diffFrames(fullWeld(changed, options()), f), "");
+  // The view turned: everything but the topology redone.
+  Stream turned = changed;
+  for (Transform& t : turned.transforms) t.modelview = rotate(10, 0, 1, 0) * t.modelview;
+  const BuildStats before2 = buildStats();
+  buildFrame(turned, options(), f, &cache);
+  EXPECT_EQ(statsSince(before2).kept_frames, 0u);
+  EXPECT_EQ(diffFrames(fullWeld(turned, options()), f), "");
 }
 
 }  // namespace

@@ -1,0 +1,573 @@
+// Object-space meshes: one range of batches (drawn under one modelview and
+// projection) welded in object space into locations, vertices and
+// primitives, and on demand its edges. These depend only on the object's
+// data, so the FrameCache keeps them from frame to frame.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+#include "scene/build_internal.h"
+
+namespace restyle::scene {
+
+// ---------------------------------------------------------------------------
+// Small helpers shared by the builder.
+
+M3 upper(const std::array<float, 16>& a) {
+  M3 r;
+  for (int row = 0; row < 3; ++row)
+    for (int c = 0; c < 3; ++c) r.m[row][c] = a[c * 4 + row];
+  return r;
+}
+
+// The cofactor matrix: transforms cross products (and so normals) exactly,
+// defined even for singular matrices.
+M3 cofactor(const M3& a) {
+  const auto& m = a.m;
+  M3 c;
+  c.m[0][0] = m[1][1] * m[2][2] - m[1][2] * m[2][1];
+  c.m[0][1] = m[1][2] * m[2][0] - m[1][0] * m[2][2];
+  c.m[0][2] = m[1][0] * m[2][1] - m[1][1] * m[2][0];
+  c.m[1][0] = m[0][2] * m[2][1] - m[0][1] * m[2][2];
+  c.m[1][1] = m[0][0] * m[2][2] - m[0][2] * m[2][0];
+  c.m[1][2] = m[0][1] * m[2][0] - m[0][0] * m[2][1];
+  c.m[2][0] = m[0][1] * m[1][2] - m[0][2] * m[1][1];
+  c.m[2][1] = m[0][2] * m[1][0] - m[0][0] * m[1][2];
+  c.m[2][2] = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+  return c;
+}
+
+double determinant(const M3& a) {
+  const auto& m = a.m;
+  return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+         m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+}
+
+double smallestStretch(const M3& a) {
+  // A = m^T m, symmetric positive semi-definite; its smallest eigenvalue by
+  // the trigonometric solution of the characteristic cubic.
+  double A[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      double s = 0;
+      for (int k = 0; k < 3; ++k) s += a.m[k][i] * a.m[k][j];
+      A[i][j] = s;
+    }
+  const double tr = A[0][0] + A[1][1] + A[2][2];
+  if (!(tr > 0) || !std::isfinite(tr)) return 0;
+  const double q = tr / 3;
+  const double p1 = A[0][1] * A[0][1] + A[0][2] * A[0][2] + A[1][2] * A[1][2];
+  double lambda_min;
+  if (p1 <= 1e-30 * tr * tr) {
+    lambda_min = std::min({A[0][0], A[1][1], A[2][2]});
+  } else {
+    const double p2 = (A[0][0] - q) * (A[0][0] - q) + (A[1][1] - q) * (A[1][1] - q) + (A[2][2] - q) * (A[2][2] - q) +
+                      2 * p1;
+    const double p = std::sqrt(p2 / 6);
+    double B[3][3];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) B[i][j] = (A[i][j] - (i == j ? q : 0)) / p;
+    const double detB = B[0][0] * (B[1][1] * B[2][2] - B[1][2] * B[2][1]) -
+                        B[0][1] * (B[1][0] * B[2][2] - B[1][2] * B[2][0]) +
+                        B[0][2] * (B[1][0] * B[2][1] - B[1][1] * B[2][0]);
+    const double r = std::clamp(detB / 2, -1.0, 1.0);
+    const double phi = std::acos(r) / 3;
+    lambda_min = q + 2 * p * std::cos(phi + 2 * M_PI / 3);
+  }
+  // Rounding in the eigenvalue is a few ulps of the trace: take it off.
+  const double safe = lambda_min - 1e-12 * tr;
+  return safe > 0 ? std::sqrt(safe) : 0;
+}
+
+void KeyMap::reset(size_t expected) {
+  size_t cap = 1024;
+  while (cap < expected / 2) cap <<= 1;
+  slots_.assign(cap, Slot{kEmptyKey, 0});
+  used_ = 0;
+}
+
+void KeyMap::grow() {
+  spare_.swap(slots_);
+  slots_.assign(spare_.size() * 2, Slot{kEmptyKey, 0});
+  used_ = 0;
+  bool ignored;
+  for (const Slot& s : spare_)
+    if (s.key != kEmptyKey) findOrInsert(s.key, s.value, ignored);
+}
+
+Scratch& scratch() {
+  static thread_local Scratch s;
+  return s;
+}
+
+// ---------------------------------------------------------------------------
+// The mesh.
+
+void FrameCache::Mesh::clear() {
+  fingerprint = 0;
+  has_fingerprint = false;
+  positions.clear();
+  tolerance = separation = 0;
+  plain = false;
+  vertex_count = 0;
+  vertex_location.clear();
+  vertex_source.clear();
+  vertex_attributes.clear();
+  triangles.clear();
+  triangle_locations.clear();
+  segments.clear();
+  points.clear();
+  dropped = degenerate = 0;
+  has_edges = false;
+  topology.clear();
+}
+
+size_t FrameCache::Mesh::bytes() const {
+  return positions.size() * sizeof(D3) + vertex_location.size() * 4 + vertex_source.size() * 8 +
+         vertex_attributes.size() * 8 + triangles.size() * 12 + triangle_locations.size() * 12 + segments.size() * 8 +
+         points.size() * 4 + topology.bytes() + sizeof(Mesh);
+}
+
+namespace {
+
+// Recent points: a small direct-mapped table from the bits of a point (x,
+// y, z, w) to its location. Consecutive primitives share corners, so most
+// lookups end here, before any conversion or grid search; a point found
+// here gets the location a weld would give it again (the weld is
+// deterministic).
+struct RecentPoint {
+  uint32_t bits[4];
+  uint32_t location;  // kUnset: empty
+};
+constexpr size_t kRecent = 16384;
+constexpr uint32_t kUnset = 0xfffffffeu;
+
+inline uint64_t pointHash(const uint32_t* b) {
+  return mix64((uint64_t(b[0]) << 32 | b[1]) * 0x9e3779b97f4a7c15ull ^ (uint64_t(b[2]) << 32 | b[3]));
+}
+inline bool sameBits(const uint32_t* a, const uint32_t* b) {
+  return a[0] == b[0] && a[1] == b[1] && a[2] == b[2] && a[3] == b[3];
+}
+
+struct ObjectScratch {
+  GridWelder welder;
+  std::vector<RecentPoint> recent;
+  std::vector<uint32_t> location_of, stream_vertex, plain;
+};
+ObjectScratch& objectScratch() {
+  static thread_local ObjectScratch s;
+  return s;
+}
+
+// A finite position of a vertex (x/w, y/w, z/w), or false.
+inline bool positionOf(const float* p, D3& q) {
+  const double w = p[3];
+  q = {p[0], p[1], p[2]};
+  if (w != 1.0) q = {p[0] / w, p[1] / w, p[2] / w};
+  return w != 0 && std::isfinite(w) && std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]);
+}
+
+// Hashes n bytes for a key; 8 MiB or more in two halves, the second on
+// another thread.
+uint64_t hashLarge(const void* data, size_t n, uint64_t seed) {
+  constexpr size_t kSplit = size_t(8) << 20;
+  if (n < kSplit) return hashBulk(data, n, seed);
+  const size_t mid = (n / 2) & ~size_t(63);
+  const auto* p = static_cast<const uint8_t*>(data);
+  uint64_t h[2];
+  parallelHalves(2, 2, [&](size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i)
+      h[i] = i == 0 ? hashBulk(p, mid, seed) : hashBulk(p + mid, n - mid, seed ^ 0x9e3779b97f4a7c15ull);
+  });
+  return mix64(h[0] ^ mix64(h[1] + n));
+}
+
+// Grows lo/hi over the finite positions of n vertices. Where w = 1 the
+// float bounds are the double ones: four lanes at a time.
+void boundsOf(const float* d, uint32_t n, uint32_t stride, double* lo, double* hi) {
+  auto slow = [&](const float* p) {
+    D3 q;
+    if (!positionOf(p, q)) return;
+    for (int k = 0; k < 3; ++k) { lo[k] = std::min(lo[k], q[k]); hi[k] = std::max(hi[k], q[k]); }
+  };
+#if defined(__SSE2__)
+  __m128 vlo = _mm_set1_ps(INFINITY), vhi = _mm_set1_ps(-INFINITY);
+  const __m128 inf = _mm_set1_ps(INFINITY);
+  const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+  for (uint32_t v = 0; v < n; ++v) {
+    const float* p = d + size_t(v) * stride;
+    const __m128 x = _mm_loadu_ps(p);
+    // x, y, z finite (|c| < inf is false for NaN too) and w == 1.
+    const int finite = _mm_movemask_ps(_mm_cmplt_ps(_mm_and_ps(x, abs_mask), inf));
+    if ((finite & 7) == 7 && p[3] == 1.0f) {
+      vlo = _mm_min_ps(vlo, x);
+      vhi = _mm_max_ps(vhi, x);
+    } else {
+      slow(p);
+    }
+  }
+  float flo[4], fhi[4];
+  _mm_storeu_ps(flo, vlo);
+  _mm_storeu_ps(fhi, vhi);
+  for (int k = 0; k < 3; ++k) { lo[k] = std::min(lo[k], double(flo[k])); hi[k] = std::max(hi[k], double(fhi[k])); }
+#else
+  for (uint32_t v = 0; v < n; ++v) slow(d + size_t(v) * stride);
+#endif
+}
+
+// Whether 16 bytes at a and b are equal.
+inline bool same16(const void* a, const void* b) {
+#if defined(__SSE2__)
+  const __m128i x = _mm_loadu_si128(static_cast<const __m128i*>(a));
+  const __m128i y = _mm_loadu_si128(static_cast<const __m128i*>(b));
+  return _mm_movemask_epi8(_mm_cmpeq_epi32(x, y)) == 0xffff;
+#else
+  return std::memcmp(a, b, 16) == 0;
+#endif
+}
+
+}  // namespace
+
+uint64_t objectFingerprint(const Stream& s, const ObjectRange& o) {
+  uint64_t h = 0x5265737479ull;
+  for (uint32_t b = 0; b < o.batch_count; ++b) {
+    const Batch& bt = s.batches[o.first_batch + b];
+    const uint32_t stride = layoutOf(bt.attribs).stride;
+    h = hashBytes(s.vertices(bt), size_t(bt.vertex_count) * stride * sizeof(float), h);
+    h = hashBytes(s.batchIndices(bt), size_t(bt.index_count) * 4, h ^ (uint64_t(bt.primitive) << 40 | bt.attribs));
+  }
+  return h;
+}
+
+uint64_t objectContentKey(const Stream& s, const ObjectRange& o) {
+  uint64_t h = 0x4b6579ull ^ o.batch_count;
+  for (uint32_t b = 0; b < o.batch_count; ++b) {
+    const Batch& bt = s.batches[o.first_batch + b];
+    const uint32_t stride = layoutOf(bt.attribs).stride;
+    const uint64_t words[2] = {uint64_t(bt.vertex_count) << 32 | bt.index_count,
+                               uint64_t(bt.attribs) << 8 | uint64_t(bt.primitive)};
+    h = hashBulk(words, sizeof words, h);
+    h = hashLarge(s.vertices(bt), size_t(bt.vertex_count) * stride * sizeof(float), h);
+    h = hashLarge(s.batchIndices(bt), size_t(bt.index_count) * 4, h);
+  }
+  return h;
+}
+
+void buildObjectMesh(const Stream& s, const ObjectRange& o, const BuildOptions& opt, FrameCache::Mesh& m) {
+  m.clear();
+  ObjectScratch& sc = objectScratch();
+  size_t nverts = 0;
+  bool plain = true;
+  for (uint32_t b = 0; b < o.batch_count; ++b) {
+    const Batch& bt = s.batches[o.first_batch + b];
+    nverts += bt.vertex_count;
+    plain = plain && bt.attribs == 0;
+  }
+  m.plain = plain;
+  const bool want_source = !plain || o.batch_count > 1;
+
+  // The tolerance comes from the extent of the finite positions (x/w, y/w,
+  // z/w; not finite, or w = 0, drops the vertex).
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (uint32_t b = 0; b < o.batch_count; ++b) {
+    const Batch& bt = s.batches[o.first_batch + b];
+    boundsOf(s.vertices(bt), bt.vertex_count, layoutOf(bt.attribs).stride, lo, hi);
+  }
+
+  // Locations: each vertex welds to the earliest location within the
+  // tolerance, or becomes one. The weld also measures how far apart the
+  // locations are, up to 8 tolerances (when that keeps the cells small
+  // against the extent), which lets the frame skip welding the object to
+  // itself in eye space.
+  const double tol = weldTolerance(opt.weld_tolerance, lo, hi);
+  {
+    double extent = 0;
+    for (int k = 0; k < 3; ++k)
+      if (hi[k] >= lo[k]) extent = std::max(extent, hi[k] - lo[k]);
+    const double probe = std::max(tol, std::min(8 * tol, extent * 0x1p-14));
+    m.tolerance = tol;
+    sc.welder.reset(nverts / 4, tol, nullptr, probe);
+  }
+  std::vector<uint32_t>& location_of = sc.location_of;  // per vertex of the object's batches
+  location_of.resize(nverts);
+  sc.recent.assign(kRecent, RecentPoint{{0, 0, 0, 0}, kUnset});
+  RecentPoint* recent = sc.recent.data();
+  {
+    size_t at = 0;
+    for (uint32_t b = 0; b < o.batch_count; ++b) {
+      const Batch& bt = s.batches[o.first_batch + b];
+      const uint32_t stride = layoutOf(bt.attribs).stride;
+      const float* d = s.vertices(bt);
+      const uint32_t nv = bt.vertex_count;
+      // Looking ahead: whether a vertex repeats one of the 6 before it (a
+      // triangle shares two corners with the one before, a quad's second
+      // triangle two with its first), else its hash, its recent entry
+      // fetched and, halfway, when the recent table will likely not answer
+      // it, its position located and its grid cell fetched.
+      constexpr uint32_t kAhead = 16, kHalf = 8, kBack = 6;
+      struct Ahead {
+        uint64_t hash;
+        uint32_t back;  // 1..6: the same bits as the vertex that many before; 0: none
+        bool located;   // q and where hold the position and its cell
+        bool finite;
+        D3 q;
+        GridWelder::Where where;
+      };
+      Ahead ahead[kAhead];
+      auto fetch = [&](uint32_t v) {
+        const float* p = d + size_t(v) * stride;
+        uint32_t bits[4];
+        std::memcpy(bits, p, 16);
+        Ahead& a = ahead[v % kAhead];
+        a.located = false;
+        a.back = 0;
+        if (v >= kBack) {
+          // Unrolled: the common case.
+          const size_t st = stride;
+          if (same16(p - st, p)) a.back = 1;
+          else if (same16(p - 2 * st, p)) a.back = 2;
+          else if (same16(p - 3 * st, p)) a.back = 3;
+          else if (same16(p - 4 * st, p)) a.back = 4;
+          else if (same16(p - 5 * st, p)) a.back = 5;
+          else if (same16(p - 6 * st, p)) a.back = 6;
+          if (a.back) return;
+        } else {
+          for (uint32_t k = 1; k <= v; ++k)
+            if (same16(p - size_t(k) * stride, p)) {
+              a.back = k;
+              return;
+            }
+        }
+        a.hash = pointHash(bits);
+        prefetchLine(&recent[a.hash & (kRecent - 1)]);
+      };
+      auto fetchCell = [&](uint32_t v) {
+        Ahead& a = ahead[v % kAhead];
+        if (a.back) return;
+        const float* p = d + size_t(v) * stride;
+        uint32_t bits[4];
+        std::memcpy(bits, p, 16);
+        const RecentPoint& r = recent[a.hash & (kRecent - 1)];
+        if (r.location != kUnset && sameBits(r.bits, bits)) return;
+        a.located = true;
+        a.finite = positionOf(p, a.q);
+        if (!a.finite) return;
+        sc.welder.locate(a.q, a.where);
+        sc.welder.prefetchHome(a.where);
+      };
+      for (uint32_t v = 0; v < std::min(nv, kAhead); ++v) fetch(v);
+      for (uint32_t v = 0; v < std::min(nv, kHalf); ++v) fetchCell(v);
+      for (uint32_t v = 0; v < nv; ++v, ++at) {
+        Ahead& a = ahead[v % kAhead];
+        uint32_t loc;
+        if (a.back) {
+          loc = location_of[at - a.back];
+        } else {
+          const float* p = d + size_t(v) * stride;
+          uint32_t bits[4];
+          std::memcpy(bits, p, 16);
+          RecentPoint& r = recent[a.hash & (kRecent - 1)];
+          if (r.location != kUnset && sameBits(r.bits, bits)) {
+            loc = r.location;
+          } else {
+            if (!a.located) {
+              a.finite = positionOf(p, a.q);
+              if (a.finite) sc.welder.locate(a.q, a.where);
+            }
+            if (!a.finite) {
+              loc = kNone;
+            } else {
+              const uint32_t next = uint32_t(m.positions.size());
+              loc = sc.welder.weldAt(a.q, a.where, next);
+              if (loc == next) {
+                m.positions.push_back(a.q);
+                if (plain && want_source) m.vertex_source.push_back({b, v});
+              }
+            }
+            std::memcpy(r.bits, bits, 16);
+            r.location = loc;
+          }
+        }
+        location_of[at] = loc;
+        if (v + kAhead < nv) fetch(v + kAhead);
+        if (v + kHalf < nv) fetchCell(v + kHalf);
+      }
+    }
+  }
+  m.separation = m.positions.size() < 2 ? std::numeric_limits<double>::infinity()
+                                        : (tol > 0 ? sc.welder.nearestMiss() : 0.0);
+
+  // Vertices: a location and the attribute values (everything after the
+  // position in the interleaved record) under the batch's attribute set.
+  // Without attributes a vertex is its location.
+  std::vector<uint32_t>& stream_vertex = sc.stream_vertex;
+  if (plain) {
+    m.vertex_count = uint32_t(m.positions.size());
+  } else {
+    Scratch& gs = scratch();
+    gs.map.reset(nverts);
+    std::vector<uint32_t>& plain_of = sc.plain;  // vertices of attribute-less batches, by location
+    plain_of.assign(m.positions.size(), kNone);
+    m.vertex_location.reserve(m.positions.size());
+    m.vertex_source.reserve(m.positions.size());
+    m.vertex_attributes.reserve(m.positions.size());
+    stream_vertex.assign(nverts, kNone);
+    size_t at = 0;
+    for (uint32_t b = 0; b < o.batch_count; ++b) {
+      const Batch& bt = s.batches[o.first_batch + b];
+      const uint32_t stride = layoutOf(bt.attribs).stride;
+      const float* d = s.vertices(bt);
+      for (uint32_t v = 0; v < bt.vertex_count; ++v, ++at) {
+        const uint32_t loc = location_of[at];
+        if (loc == kNone) continue;
+        const uint64_t attributes =
+            bt.attribs ? hashBytes(d + size_t(v) * stride + 4, (stride - 4) * sizeof(float), bt.attribs) : 0;
+        uint32_t lv;
+        bool inserted;
+        if (!bt.attribs) {
+          inserted = plain_of[loc] == kNone;
+          if (inserted) plain_of[loc] = uint32_t(m.vertex_location.size());
+          lv = plain_of[loc];
+        } else {
+          lv = gs.map.findOrInsert(mix64(attributes ^ (uint64_t(loc) * 0x9e3779b97f4a7c15ull)),
+                                   uint32_t(m.vertex_location.size()), inserted);
+        }
+        if (inserted) {
+          m.vertex_location.push_back(loc);
+          m.vertex_source.push_back({b, v});
+          m.vertex_attributes.push_back(attributes);
+        }
+        stream_vertex[at] = lv;
+      }
+    }
+    m.vertex_count = uint32_t(m.vertex_location.size());
+  }
+
+  // Primitives, in local vertices; degenerate: fewer than three distinct
+  // locations.
+  {
+    size_t base = 0;
+    for (uint32_t b = 0; b < o.batch_count; ++b) {
+      const Batch& bt = s.batches[o.first_batch + b];
+      const uint32_t* idx = s.batchIndices(bt);
+      const uint32_t* lo_of = location_of.data() + base;
+      const uint32_t* sv = stream_vertex.data() + base;
+      auto lv = [&](uint32_t i) { return plain ? lo_of[idx[i]] : sv[idx[i]]; };
+      if (bt.primitive == Primitive::Triangles) {
+        const uint32_t n = bt.index_count / 3;
+        m.triangles.reserve(m.triangles.size() + n);
+        for (uint32_t i = 0; i + 2 < bt.index_count; i += 3) {
+          const U3 t = {lv(i), lv(i + 1), lv(i + 2)};
+          if (t[0] == kNone || t[1] == kNone || t[2] == kNone) { m.dropped++; continue; }
+          m.triangles.push_back(t);
+        }
+      } else if (bt.primitive == Primitive::Lines) {
+        for (uint32_t i = 0; i + 1 < bt.index_count; i += 2) {
+          const uint32_t a = lv(i), c = lv(i + 1);
+          if (a == kNone || c == kNone) { m.dropped++; continue; }
+          m.segments.push_back({a, c});
+        }
+      } else {
+        for (uint32_t i = 0; i < bt.index_count; ++i) {
+          if (lv(i) == kNone) { m.dropped++; continue; }
+          m.points.push_back(lv(i));
+        }
+      }
+      base += bt.vertex_count;
+    }
+    if (!plain) {
+      m.triangle_locations.resize(m.triangles.size());
+      for (size_t t = 0; t < m.triangles.size(); ++t)
+        for (int k = 0; k < 3; ++k) m.triangle_locations[t][k] = m.vertex_location[m.triangles[t][k]];
+    }
+    const U3* tl = m.triangleLocations();
+    for (size_t t = 0; t < m.triangles.size(); ++t)
+      m.degenerate += tl[t][0] == tl[t][1] || tl[t][1] == tl[t][2] || tl[t][0] == tl[t][2];
+  }
+
+}
+
+bool proveSeparation(FrameCache::Mesh& m, double d) {
+  if (m.separation > d) return true;
+  if (!(d > 0) || !std::isfinite(d)) return false;
+  // Twice what is asked, so that the next frames (asking a little more or
+  // less) find it proven. Cells 4r wide: a location compares with those in
+  // its cell and, within r of a face, across it.
+  const double r = 2 * d, cell = 4 * r, inv = 1 / cell;
+  const size_t n = m.positions.size();
+  struct Slot {
+    uint64_t key;
+    uint32_t head;
+  };
+  static thread_local std::vector<Slot> table;
+  static thread_local std::vector<uint32_t> next;
+  size_t cap = 1024;
+  while (cap < 2 * n) cap <<= 1;
+  table.assign(cap, Slot{0, kNone});
+  next.resize(n);
+  const size_t mask = cap - 1;
+  auto cellKey = [](int64_t x, int64_t y, int64_t z) {
+    return mix64((uint64_t(x) * 0x9e3779b97f4a7c15ull) ^ (uint64_t(y) * 0xc2b2ae3d27d4eb4full) ^ uint64_t(z));
+  };
+  auto slotOf = [&](uint64_t key, bool insert) -> Slot* {
+    for (size_t at = key & mask;; at = (at + 1) & mask) {
+      if (table[at].head == kNone) {
+        if (!insert) return nullptr;
+        table[at].key = key;
+        return &table[at];
+      }
+      if (table[at].key == key) return &table[at];
+    }
+  };
+  const double d2 = d * d;
+  double min2 = r * r;
+  for (uint32_t i = 0; i < n; ++i) {
+    const D3& p = m.positions[i];
+    int64_t c[3];
+    int near[3];
+    for (int k = 0; k < 3; ++k) {
+      const double f = std::floor(p[k] * inv);
+      if (!(std::fabs(f) < 0x1p60)) return false;  // beyond what the cells can hold
+      c[k] = int64_t(f);
+      const double local = p[k] - f * cell;
+      near[k] = local <= r ? -1 : (cell - local <= r ? 1 : 0);
+    }
+    for (int dz = 0; dz < 2; ++dz) {
+      if (dz && !near[2]) break;
+      for (int dy = 0; dy < 2; ++dy) {
+        if (dy && !near[1]) break;
+        for (int dx = 0; dx < 2; ++dx) {
+          if (dx && !near[0]) break;
+          const Slot* sl = slotOf(cellKey(c[0] + dx * near[0], c[1] + dy * near[1], c[2] + dz * near[2]), false);
+          for (uint32_t j = sl ? sl->head : kNone; j != kNone; j = next[j]) {
+            const D3& q = m.positions[j];
+            const double e2 = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]);
+            if (e2 <= d2) return false;
+            min2 = std::min(min2, e2);
+          }
+        }
+      }
+    }
+    Slot* home = slotOf(cellKey(c[0], c[1], c[2]), true);
+    next[i] = home->head;
+    home->head = i;
+  }
+  m.separation = std::max(m.separation, std::sqrt(min2));
+  return m.separation > d;
+}
+
+void buildObjectEdges(FrameCache::Mesh& m, EdgeWork& work) {
+  std::vector<U2>& seg = work.segments;
+  seg.resize(m.segments.size());
+  for (size_t i = 0; i < m.segments.size(); ++i)
+    seg[i] = {m.vertexLocation(m.segments[i][0]), m.vertexLocation(m.segments[i][1])};
+  buildEdges(m.triangleLocations(), m.triangles.size(), seg.data(), seg.size(), m.positions.size(), m.topology, work);
+  m.has_edges = true;
+}
+
+}  // namespace restyle::scene
