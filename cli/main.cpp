@@ -43,10 +43,15 @@ The layer (librestyle.so) can also be preloaded by hand; it reads:
                              OSMesa contexts)
   RESTYLE_MAX_VERTICES=N     frames with more vertices are not recorded (32000000)
   RESTYLE_RECORD=1           build every frame's Stream even without a capture
-  RESTYLE_PRESENT=passthrough|headless
+  RESTYLE_PRESENT=passthrough|headless|inplace
                              headless: draw each frame in RESTYLE_STYLE with Vulkan
                              into RESTYLE_OUT/frame-NNNNN.png (what run --present
-                             headless sets); RESTYLE_FRAMES then counts images
+                             headless sets); RESTYLE_FRAMES then counts images;
+                             inplace: write the styled frame into the program's own
+                             back buffer before its swap (OSMesa and single-buffered:
+                             its buffer, before glFinish), GL state left as it was;
+                             needs a compatibility-profile context. The RESTYLE_STYLE,
+                             _SIZE, _MSAA, _EVERY, _DEVICE, _STATS settings apply to it too
   RESTYLE_STYLE=FILE         headless: the style file (default passthrough)
   RESTYLE_OUT=DIR            headless: where the images go (restyle-out)
   RESTYLE_STATS=FILE         headless: one JSON line of statistics per image
@@ -321,8 +326,8 @@ struct RunOptions {
 
 int runProgram(const RunOptions& o, const std::vector<std::string>& program) {
   if (program.empty()) return fail("run: no program given (restyle run -- PROGRAM ARGS...)");
-  if (o.present != "passthrough" && o.present != "headless")
-    return fail("--present " + o.present + ": this build has passthrough and headless");
+  if (o.present != "passthrough" && o.present != "headless" && o.present != "inplace")
+    return fail("--present " + o.present + ": this build has passthrough, headless and inplace");
   const std::string layer = layerPath();
   if (!fs::exists(layer)) return fail("the layer is missing: " + layer + " (set RESTYLE_LAYER)");
   Launch l;
@@ -330,7 +335,7 @@ int runProgram(const RunOptions& o, const std::vector<std::string>& program) {
   l.env = preloadEnv(layer);
   l.env.push_back({"RESTYLE_PRESENT", o.present});
   if (o.record) l.env.push_back({"RESTYLE_RECORD", "1"});
-  if (o.present == "headless") {
+  if (o.present == "headless" || o.present == "inplace") {  // inplace: the same settings, no images written
     const std::string style = restyle::styles::resolveStylePath(o.style);
     if (style.empty()) return fail("--style " + o.style + ": no such built-in style or file (restyle styles)");
     uint32_t w = 0, h = 0;
@@ -423,7 +428,8 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "Run a GL program under the layer, restyled (or passed through unchanged)");
   RunOptions rn;
   run->add_option("--present", rn.present,
-                  "passthrough (the program unchanged) or headless (each frame styled into DIR/frame-NNNNN.png)")
+                  "passthrough (the program unchanged), headless (each frame styled into DIR/frame-NNNNN.png) or "
+                  "inplace (each frame styled into the program's own window or OSMesa buffer)")
       ->check(CLI::IsMember({"passthrough", "headless", "inplace", "overlay"}));
   run->add_option("--style", rn.style, "headless: a built-in style (restyle styles) or a style file");
   run->add_option("--out", rn.out, "headless: the directory for frame-NNNNN.png (default restyle-out)");

@@ -42,5 +42,23 @@ if(TARGET restyle_warnings)
   target_link_libraries(app_glx PRIVATE restyle_warnings)
 endif()
 
+# The inplace present mode's test programs (tests/e2e/inplace_e2e_test.cpp):
+# app_glx_loop reads its window back after the swap; app_inplace_state checks
+# that the program's GL state survives, through OSMesa and (_glx) GLX.
+add_executable(app_glx_loop app_glx_loop.c common.c)
+add_executable(app_inplace_state_glx app_inplace_state.c common.c)
+foreach(app app_glx_loop app_inplace_state_glx)
+  target_compile_definitions(${app} PRIVATE APP_NO_OSMESA APP_GLX)
+  target_include_directories(${app} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${app} PRIVATE OpenGL::GL OpenGL::GLX X11::X11)
+endforeach()
+add_executable(app_inplace_state app_inplace_state.c)
+target_link_libraries(app_inplace_state PRIVATE restyle_app_common PkgConfig::OSMESA)
+foreach(app app_glx_loop app_inplace_state_glx app_inplace_state)
+  if(TARGET restyle_warnings)
+    target_link_libraries(${app} PRIVATE restyle_warnings)
+  endif()
+endforeach()
+
 # Every GL test program, for the e2e tests' dependencies.
 set(RESTYLE_TEST_APPS ${RESTYLE_OSMESA_APPS} app_glx CACHE INTERNAL "GL test programs")

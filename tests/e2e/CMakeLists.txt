@@ -41,3 +41,26 @@ target_compile_definitions(restyle_styles_e2e_tests PRIVATE
   RESTYLE_E2E_CHILD_ENV="${RESTYLE_E2E_CHILD_ENV}")
 gtest_discover_tests(restyle_styles_e2e_tests PROPERTIES TIMEOUT 60 ENVIRONMENT "${RESTYLE_TEST_ENV}")
 add_dependencies(restyle_styles_e2e_tests restyle restyle_layer restyle-demo app_immediate)
+
+# `restyle run --present inplace` (inplace_e2e_test.cpp): the styled image in
+# restyle-demo's OSMesa buffer and in a GLX window under Xvfb (read back from
+# the X server), compared with `restyle render` of a capture; the program's
+# GL state and pending errors unchanged (app_inplace_state, OSMesa and GLX).
+# Fault injection (fault_e2e_test.cpp): no device, a pipeline that fails, a
+# failed render and the frame cap leave restyle-demo's PNG byte-identical.
+add_executable(restyle_inplace_e2e_tests inplace_e2e_test.cpp process.cpp ${CMAKE_SOURCE_DIR}/tests/vk/image_compare.cpp)
+add_executable(restyle_fault_e2e_tests fault_e2e_test.cpp process.cpp)
+target_link_libraries(restyle_inplace_e2e_tests PRIVATE restyle_vk GTest::gtest_main)
+target_link_libraries(restyle_fault_e2e_tests PRIVATE GTest::gtest_main)
+foreach(t restyle_inplace_e2e_tests restyle_fault_e2e_tests)
+  if(TARGET restyle_warnings)
+    target_link_libraries(${t} PRIVATE restyle_warnings)
+  endif()
+  target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR})
+  target_compile_definitions(${t} PRIVATE
+    RESTYLE_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+    RESTYLE_E2E_CHILD_ENV="${RESTYLE_E2E_CHILD_ENV}")
+  gtest_discover_tests(${t} PROPERTIES TIMEOUT 120 ENVIRONMENT "${RESTYLE_TEST_ENV}")
+  add_dependencies(${t} restyle restyle_layer restyle-demo)
+endforeach()
+add_dependencies(restyle_inplace_e2e_tests app_glx_loop app_inplace_state app_inplace_state_glx)
