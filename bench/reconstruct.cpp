@@ -11,7 +11,11 @@
 //                     meshopt_remapIndexBuffer + meshopt_generateAdjacencyIndexBuffer
 //   restyle (b)       buildFrame, needs edges|silhouettes|creases, no cache
 //   restyle (c)       the same with a FrameCache that already holds the mesh
-//                     (unchanged display list: same id and version)
+//                     (unchanged display list: same id and version) and an
+//                     unchanged view, built again into the same Frame
+//   restyle (m)       the same as (c) while the view turns (a new modelview
+//                     every frame): the matrices and the view-dependent
+//                     flags are redone
 //   restyle (d)       needs locations only, and needs all, no cache
 //
 // Every build keeps its own Frame across repetitions (as a real frame loop
@@ -22,7 +26,7 @@
 //
 // Usage: restyle_bench_reconstruct [--sizes 10000,100000,1000000] [--reps N]
 //          [--soups exact,perturbed] [--normals] [--malloc tuned|default]
-//          [--only b|c|locations|all [--cold]] [--quiet]
+//          [--only b|c|m|locations|all [--cold]] [--quiet]
 // --only runs one restyle build in a loop (no meshoptimizer, no checks), for
 // perf/callgrind; --cold overwrites 96 MiB between builds, as the other
 // work of a real frame (or of the full benchmark) leaves the caches.
@@ -107,9 +111,10 @@ void colMajorMul(const std::array<double, 16>& a, const std::array<double, 16>& 
     }
 }
 
-// Modelview: a generic view of the torus from 4 units away; perspective projection.
-Transform makeTransform() {
-  const double ax = 0.55, ay = 0.3;
+// Modelview: a generic view of the torus from 4 units away, turned by
+// `turn` radians more about y; perspective projection.
+Transform makeTransform(double turn = 0) {
+  const double ax = 0.55, ay = 0.3 + turn;
   std::array<double, 16> rx{1, 0, 0, 0, 0, std::cos(ax), std::sin(ax), 0, 0, -std::sin(ax), std::cos(ax), 0, 0, 0, 0, 1};
   std::array<double, 16> ry{std::cos(ay), 0, -std::sin(ay), 0, 0, 1, 0, 0, std::sin(ay), 0, std::cos(ay), 0, 0, 0, 0, 1};
   std::array<double, 16> tz{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0.1, -0.05, -4.0, 1};
@@ -315,8 +320,8 @@ std::string fmtCount(uint64_t n) {
 struct Row {
   std::string soup;
   uint64_t triangles = 0, corners = 0;
-  Times weld, weld_adj, b, c, loc, all;
-  std::vector<StepTime> b_steps, c_steps;  // of the build with the median time
+  Times weld, weld_adj, b, c, moving, loc, all;
+  std::vector<StepTime> b_steps, c_steps, moving_steps;  // of the build with the median time
   uint64_t locations = 0, vertices = 0, edges = 0, silhouettes = 0, creases = 0, cache_hits = 0;
   size_t meshopt_unique = 0;
   std::vector<std::string> problems;
@@ -339,7 +344,7 @@ void usage() {
   std::fprintf(stderr,
                "usage: restyle_bench_reconstruct [--sizes 10000,100000,1000000] [--reps N]\n"
                "         [--soups exact,perturbed] [--normals] [--malloc tuned|default]\n"
-               "         [--only b|c|locations|all [--cold]] [--quiet]\n");
+               "         [--only b|c|m|locations|all [--cold]] [--quiet]\n");
   std::exit(2);
 }
 
@@ -403,7 +408,7 @@ int main(int argc, char** argv) {
       }
     } else usage();
   }
-  if (!only.empty() && only != "b" && only != "c" && only != "locations" && only != "all") usage();
+  if (!only.empty() && only != "b" && only != "c" && only != "m" && only != "locations" && only != "all") usage();
   if (tuned) {
     // PLATFORM.md, "Performance facts": memory given back to the kernel is
     // faulted in again at ~10 µs a page. Never trim the heap, and serve
@@ -429,7 +434,7 @@ int main(int argc, char** argv) {
       Frame f;
       FrameCache cache;
       BuildOptions o = only == "locations" ? oloc : only == "all" ? oall : ob;
-      FrameCache* cp = only == "c" ? &cache : nullptr;
+      FrameCache* cp = only == "c" || only == "m" ? &cache : nullptr;
       buildFrame(s.stream, o, f, cp);
       Times t;
       std::vector<std::string> names;
@@ -443,6 +448,7 @@ int main(int argc, char** argv) {
       std::vector<uint8_t> thrash(cold ? size_t(96) << 20 : 0);
       for (int r = 0; r < reps; ++r) {
         if (cold) std::memset(thrash.data(), r, thrash.size());  // caches as cold as other work leaves them
+        if (only == "m") s.stream.transforms[0] = makeTransform(0.01 * (r + 1));
         const double c0 = cpuMs();
         t.ms.push_back(timeMs([&] { buildFrame(s.stream, o, f, cp); }));
         cpu.ms.push_back(cpuMs() - c0);
@@ -483,9 +489,10 @@ int main(int argc, char** argv) {
       }
       Meshopt mo;
       mo.reserve(row.corners);
-      Frame fb, fc, floc, fall;
-      FrameCache cache;
-      std::vector<std::vector<StepTime>> b_steps, c_steps;
+      Frame fb, fc, fm, floc, fall;
+      FrameCache cache, moving_cache;
+      Stream turning = s.stream;  // the same list, its modelview turning a little every frame
+      std::vector<std::vector<StepTime>> b_steps, c_steps, m_steps;
       // Round 0 is the warm-up (and fills the cache); rounds 1..reps count.
       for (int r = 0; r <= reps; ++r) {
         double t;
@@ -497,6 +504,9 @@ int main(int argc, char** argv) {
         if (r) row.b.ms.push_back(t), b_steps.push_back(fb.times);
         t = timeMs([&] { buildFrame(s.stream, oc, fc, &cache); });
         if (r) row.c.ms.push_back(t), c_steps.push_back(fc.times);
+        turning.transforms[0] = makeTransform(0.01 * (r + 1));
+        t = timeMs([&] { buildFrame(turning, oc, fm, &moving_cache); });
+        if (r) row.moving.ms.push_back(t), m_steps.push_back(fm.times);
         t = timeMs([&] { buildFrame(s.stream, oloc, floc, nullptr); });
         if (r) row.loc.ms.push_back(t);
         t = timeMs([&] { buildFrame(s.stream, oall, fall, nullptr); });
@@ -511,6 +521,7 @@ int main(int argc, char** argv) {
       };
       row.b_steps = medianSteps(row.b, b_steps);
       row.c_steps = medianSteps(row.c, c_steps);
+      row.moving_steps = medianSteps(row.moving, m_steps);
       row.locations = fb.locations.size();
       row.vertices = fb.vertices.size();
       row.edges = fb.edges.size();
@@ -535,6 +546,15 @@ int main(int argc, char** argv) {
       checkFrameAgainst("locations", floc, s, ref, exact, row);
       checkFrameAgainst("all", fall, s, ref, exact, row);
       if (fc.cache_hits == 0) row.problems.push_back("(c): no cache hit");
+      if (fm.cache_hits == 0) row.problems.push_back("(m): no cache hit");
+      {
+        // (m) against an uncached build of its last view.
+        Frame fresh;
+        buildFrame(turning, ob, fresh, nullptr);
+        if (fm.edges.size() != fresh.edges.size() || fm.silhouettes != fresh.silhouettes ||
+            fm.creases != fresh.creases || fm.locations != fresh.locations || fm.face_normals != fresh.face_normals)
+          row.problems.push_back("(m) differs from an uncached build of its view");
+      }
       if (fc.edges.size() != fb.edges.size() || fc.silhouettes != fb.silhouettes || fc.creases != fb.creases ||
           fc.locations.size() != fb.locations.size())
         row.problems.push_back("(c) differs from (b)");
@@ -553,15 +573,19 @@ int main(int argc, char** argv) {
               "every triangle's corners written out", normals ? " plus normals" : "", reps,
               MESHOPTIMIZER_VERSION / 1000, (MESHOPTIMIZER_VERSION % 1000) / 10);
   std::printf("| triangles | soup | restyle weld+edges+flags (b) | meshopt weld | meshopt weld+adjacency | (b) / meshopt weld "
-              "| restyle cached (c) | (b) / cached |\n");
-  std::printf("| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+              "| restyle cached (c) | (b) / cached | restyle cached, view turning (m) | (b) / (m) |\n");
+  std::printf("| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
   for (const Row& r : rows)
-    std::printf("| %s | %s | %s | %s | %s | %s | %s | %s |\n", fmtCount(r.triangles).c_str(), r.soup.c_str(),
+    std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", fmtCount(r.triangles).c_str(), r.soup.c_str(),
                 fmtMs(r.b).c_str(), fmtMs(r.weld).c_str(), fmtMs(r.weld_adj).c_str(),
                 fmtRatio(r.b.median() / r.weld.median()).c_str(), fmtMs(r.c).c_str(),
-                fmtRatio(r.b.median() / r.c.median()).c_str());
+                fmtRatio(r.b.median() / r.c.median()).c_str(), fmtMs(r.moving).c_str(),
+                fmtRatio(r.b.median() / r.moving.median()).c_str());
   std::printf("\nRatios are of medians. (b): needs edges,silhouettes,creases (with what they imply), no cache. "
-              "(c): the same, the mesh already in a FrameCache (unchanged display list).\n\n");
+              "(c): the same, the mesh already in a FrameCache (unchanged display list) and the view unchanged, built "
+              "again into the same Frame: the whole frame is kept (its content keys are still hashed). (m): the same "
+              "while the view turns by 0.01 rad every frame: the mesh, edges and adjacency come from the cache, the "
+              "eye-space locations, face normals, facing and flags are redone.\n\n");
 
   std::printf("| triangles | soup | restyle locations only | restyle all needs | ns per corner (b) | locations | meshopt unique "
               "| vertices | edges | silhouettes | creases | peak RSS MiB | checks |\n");
@@ -588,20 +612,21 @@ int main(int argc, char** argv) {
   // Steps of (b) and (c), from the repetition closest to the median.
   std::vector<std::string> names;
   for (const Row& r : rows)
-    for (const auto* steps : {&r.b_steps, &r.c_steps})
+    for (const auto* steps : {&r.b_steps, &r.c_steps, &r.moving_steps})
       for (const StepTime& st : *steps)
         if (std::find(names.begin(), names.end(), st.step) == names.end()) names.push_back(st.step);
   if (!names.empty()) {
-    std::printf("\nWhere (b) and (c) spend their time (Frame::times of the repetition nearest the median, ms):\n\n");
+    std::printf("\nWhere (b), (c) and (m) spend their time (Frame::times of the repetition nearest the median, ms):\n\n");
     std::printf("| triangles | soup | build |");
     for (const std::string& n : names) std::printf(" %s |", n.c_str());
     std::printf("\n| ---: | --- | --- |");
     for (size_t i = 0; i < names.size(); ++i) std::printf(" ---: |");
     std::printf("\n");
     for (const Row& r : rows)
-      for (int k = 0; k < 2; ++k) {
-        const auto& steps = k ? r.c_steps : r.b_steps;
-        std::printf("| %s | %s | %s |", fmtCount(r.triangles).c_str(), r.soup.c_str(), k ? "(c) cached" : "(b)");
+      for (int k = 0; k < 3; ++k) {
+        const auto& steps = k == 2 ? r.moving_steps : k ? r.c_steps : r.b_steps;
+        std::printf("| %s | %s | %s |", fmtCount(r.triangles).c_str(), r.soup.c_str(),
+                    k == 2 ? "(m) cached, turning" : k ? "(c) cached" : "(b)");
         for (const std::string& n : names) {
           double ms = -1;
           for (const StepTime& st : steps)
@@ -637,6 +662,12 @@ int main(int argc, char** argv) {
     std::printf("- Cached path for unchanged geometry at least 20× faster than a rebuild: %s (smallest ratio %s%s%s).\n",
                 failed.empty() ? "**met** at every size" : "**not met**", fmtRatio(worst).c_str(),
                 failed.empty() ? "" : "; below 20× at ", failed.c_str());
+    double worst_moving = INFINITY;
+    for (const Row& r : rows)
+      if (r.soup == "exact") worst_moving = std::min(worst_moving, r.b.median() / r.moving.median());
+    std::printf("  With the view turning (m), where the matrices and view-dependent flags are redone every frame, "
+                "the cached path is %s faster than a rebuild at worst%s.\n",
+                fmtRatio(worst_moving).c_str(), worst_moving >= 20 ? " (also 20× or more)" : " (below 20×)");
   } else {
     std::printf("- not judged: no exact soup in this run.\n");
   }

@@ -20,6 +20,7 @@
 #include "scene/frame.h"
 #include "scene/info.h"
 #include "cli/sheet.h"
+#include "cli/view.h"
 #include "scene/rsf.h"
 #include "vk/restyler.h"
 #include "styles/style.h"
@@ -60,6 +61,9 @@ The layer (librestyle.so) can also be preloaded by hand; it reads:
   RESTYLE_EVERY=K            headless: draw every K-th frame
   RESTYLE_DEVICE=NAME|INDEX  headless: the Vulkan device (default lavapipe)
   RESTYLE_VALIDATE=1         headless: Vulkan validation layers on
+  RESTYLE_WATCH=1            reload the style when its file, shaders or
+                             includes change (run --watch); a broken edit logs its
+                             file:line: message once and the last good style stays
   RESTYLE_SHADER_DIR=DIR, RESTYLE_STYLE_DIR=DIR
                              where built-in shaders and styles are found
   RESTYLE_LOG=FILE           write the layer's messages to FILE, not stderr
@@ -321,6 +325,7 @@ struct RunOptions {
   uint64_t frames = 0, every = 1, skip = 0;
   uint32_t msaa = 1;
   bool validate = false;
+  bool watch = false;
   double grace = 2.0;
 };
 
@@ -351,6 +356,7 @@ int runProgram(const RunOptions& o, const std::vector<std::string>& program) {
     l.env.push_back({"RESTYLE_FRAMES", std::to_string(o.frames)});
     l.env.push_back({"RESTYLE_SKIP", std::to_string(o.skip)});
     if (o.validate) l.env.push_back({"RESTYLE_VALIDATE", "1"});
+    if (o.watch) l.env.push_back({"RESTYLE_WATCH", "1"});
   }
   bool ended_by_us = false;
   const int rc = supervise(l, false, o.grace, ended_by_us);
@@ -441,6 +447,9 @@ int main(int argc, char** argv) {
   run->add_option("--msaa", rn.msaa, "headless: samples per pixel, 1 or 4")->check(CLI::IsMember({1, 4}));
   run->add_option("--device", rn.device, "headless: Vulkan device, index or part of its name (default lavapipe)");
   run->add_flag("--validate", rn.validate, "headless: Vulkan validation layers on (messages are logged)");
+  run->add_flag("--watch", rn.watch,
+                "hot reload: when the style file, its shaders or their includes change, reload it "
+                "at the next frame (a broken edit logs file:line: message once; the last good style stays)");
   run->add_flag("--record", rn.record, "Build every frame's Stream (measures the mirror's cost; nothing is written)");
   run->add_option("program", program, "PROGRAM ARGS... (after --)")->required();
 
@@ -519,6 +528,28 @@ has these fields (stable names; a count that was not computed is null):
   render->add_option("--crease-deg", ro.crease_degrees, "Crease threshold in degrees (default 60)")
       ->check(CLI::Range(0.0, 180.0));
 
+  auto* view = app.add_subcommand("view", "Redraw a captured frame in a style as it is edited (hot reload)");
+  view->footer(R"(
+Watches the style file, its shaders and every file they #include; after
+each edit settles (100 ms) the style is reloaded and compiled off the
+drawing thread. With --out DIR: DIR/view-0000.png at start and
+view-NNNN.png after every successful reload, one line per image on stdout
+("restyle: reloaded STYLE -> DIR/view-0001.png"); a broken edit (bad
+TOML, bad GLSL, a missing file, a param out of range) prints its
+"file:line: message" once on stderr and the last good style stays; fixing
+it reloads. Runs until SIGINT/SIGTERM (exit 0) or --exit-after N images.
+This build has only the headless form (--out).)");
+  restyle::cli::ViewOptions vo;
+  view->add_option("file", vo.input, "FILE.rsf")->required();
+  view->add_option("--style", vo.style, "A built-in style (restyle styles) or a style file (default passthrough)");
+  view->add_option("--frame", vo.frame, "Which frame of the file (from 0)");
+  view->add_option("--out", vo.out, "Directory for view-NNNN.png (required in this build)");
+  view->add_option("--exit-after", vo.exit_after, "End after N images (0: until interrupted)");
+  view->add_option("--size", vo.size, "Image size WxH (default: the program's window)");
+  view->add_option("--orbit", vo.orbit_degrees, "Turn the camera by DEG degrees around the scene's centre per image");
+  view->add_option("--msaa", vo.msaa, "Samples per pixel: 1 or 4")->check(CLI::IsMember({1, 4}));
+  view->add_option("--device", vo.device, "Vulkan device: index or part of its name (default lavapipe)");
+
   app.add_subcommand("devices", "List the Vulkan devices and whether restyle can use them");
   auto* styles_cmd = app.add_subcommand("styles", "List the built-in styles");
   std::string style_path_of;
@@ -538,6 +569,7 @@ has these fields (stable names; a count that was not computed is null):
   }
   if (*demo) return runDemo(demo_out, demo_size, demo_frames, demo_validate);
   if (*render) return restyle::cli::runRender(ro);
+  if (*view) return restyle::cli::runView(vo);
   if (app.got_subcommand("devices")) return restyle::cli::runDevices();
   if (*styles_cmd) return restyle::cli::runStyles(style_path_of);
   return 0;

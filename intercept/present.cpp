@@ -15,6 +15,7 @@
 #include "scene/rsf.h"
 #include "styles/style.h"
 #include "vk/restyler.h"
+#include "vk/watch.h"
 
 namespace restyle::intercept {
 
@@ -123,6 +124,16 @@ bool start(Presenter& p, const PresentConfig& c) {
     return false;
   }
   p.style_path = c.style;
+  if (c.watch) {  // hot reload: the watcher's thread loads and compiles, the next frame swaps in
+    vk::WatchOptions wo;
+    wo.path = styles::resolveStylePath(c.style);
+    std::string werr;
+    auto w = vk::StyleWatcher::start(
+        wo, [path = wo.path](const styles::Style&) { requestStyle(path); },
+        [](const std::string& e) { log("%s", e.c_str()); }, werr);
+    if (w) (void)w.release();  // runs for the process's life, as the presenter
+    else log("--watch: %s; the style is not reloaded", werr.c_str());
+  }
   if (!c.stats.empty()) {
     p.stats = std::fopen(c.stats.c_str(), "we");
     if (!p.stats) log("cannot write %s: %s", c.stats.c_str(), std::strerror(errno));

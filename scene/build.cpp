@@ -344,20 +344,38 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
     const size_t n = m.positions.size();
     if (r.affine) {
       const double a[12] = {mv[0], mv[1], mv[2], mv[4], mv[5], mv[6], mv[8], mv[9], mv[10], mv[12], mv[13], mv[14]};
-      for (size_t l = 0; l < n; ++l) {
-        const D3& q = m.positions[l];
-        // The same arithmetic as mul4 with w = 1 (the last row gives w = 1 exactly).
-        const D3 p = {a[0] * q[0] + a[3] * q[1] + a[6] * q[2] + a[9], a[1] * q[0] + a[4] * q[1] + a[7] * q[2] + a[10],
-                      a[2] * q[0] + a[5] * q[1] + a[8] * q[2] + a[11]};
-        const bool ok = std::fabs(p[0]) < 1e37 && std::fabs(p[1]) < 1e37 && std::fabs(p[2]) < 1e37;
-        if (!ok) {
-          out[l] = {NAN, NAN, NAN};
-          all_finite = false;
-          continue;
+      double hlo[2][3], hhi[2][3];
+      bool hfinite[2] = {true, true};
+      parallelHalves(n, 300000, [&](size_t b0, size_t e0) {
+        const int h = b0 == 0 ? 0 : 1;
+        double lo3[3] = {INFINITY, INFINITY, INFINITY}, hi3[3] = {-INFINITY, -INFINITY, -INFINITY};
+        bool fin = true;
+        for (size_t l = b0; l < e0; ++l) {
+          const D3& q = m.positions[l];
+          // The same arithmetic as mul4 with w = 1 (the last row gives w = 1 exactly).
+          const D3 p = {a[0] * q[0] + a[3] * q[1] + a[6] * q[2] + a[9], a[1] * q[0] + a[4] * q[1] + a[7] * q[2] + a[10],
+                        a[2] * q[0] + a[5] * q[1] + a[8] * q[2] + a[11]};
+          const bool ok = std::fabs(p[0]) < 1e37 && std::fabs(p[1]) < 1e37 && std::fabs(p[2]) < 1e37;
+          if (!ok) {
+            out[l] = {NAN, NAN, NAN};
+            fin = false;
+            continue;
+          }
+          out[l] = p;
+          for (int k = 0; k < 3; ++k) { lo3[k] = std::min(lo3[k], p[k]); hi3[k] = std::max(hi3[k], p[k]); }
         }
-        out[l] = p;
-        for (int k = 0; k < 3; ++k) { rlo[k] = std::min(rlo[k], p[k]); rhi[k] = std::max(rhi[k], p[k]); }
+        for (int k = 0; k < 3; ++k) hlo[h][k] = lo3[k], hhi[h][k] = hi3[k];
+        hfinite[h] = fin;
+        if (e0 == n && b0 == 0) {  // all in one call
+          for (int k = 0; k < 3; ++k) hlo[1][k] = INFINITY, hhi[1][k] = -INFINITY;
+          hfinite[1] = true;
+        }
+      });
+      for (int k = 0; k < 3; ++k) {
+        rlo[k] = std::min(hlo[0][k], hlo[1][k]);
+        rhi[k] = std::max(hhi[0][k], hhi[1][k]);
       }
+      all_finite = hfinite[0] && hfinite[1];
     } else {
       for (size_t l = 0; l < n; ++l) {
         const D3& q = m.positions[l];
@@ -376,8 +394,8 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
       }
     }
     r.all_finite = all_finite;
-    double obj = 0, rows = 0, shift = 0;
-    for (const D3& q : m.positions) obj = std::max({obj, std::fabs(q[0]), std::fabs(q[1]), std::fabs(q[2])});
+    double rows = 0, shift = 0;
+    const double obj = m.largest;
     for (int row = 0; row < 3; ++row) {
       rows = std::max(rows, double(std::fabs(mv[row])) + std::fabs(mv[4 + row]) + std::fabs(mv[8 + row]));
       shift = std::max(shift, double(std::fabs(mv[12 + row])));
@@ -526,8 +544,8 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
   if (keep_topology) {
     // Only the view changed: the locations move; flags and normals are redone below.
     for (size_t i = 0; i < nr; ++i) loc_base[i] = off[i];
-    for (Triangle& t : f.triangles) t.flags &= kTriangleDegenerate;
-    for (Edge& e : f.edges) e.flags &= ~uint32_t(kEdgeSilhouette | kEdgeCrease);
+    // (The triangles' and edges' view-dependent flags are set afresh by
+    // the steps that compute them, with the same needs as last time.)
     f.silhouettes = f.creases = 0;
     f.normals.clear();
     f.computed = 0;

@@ -112,7 +112,7 @@ struct EdgeWork {
   std::vector<uint32_t> bucket;
   std::vector<uint64_t> half;
   struct Local {
-    uint32_t hi, count, first_face;
+    uint32_t hi, count, face[2];  // its first two faces
     uint8_t dir0, same, drawn;
   };
   std::vector<Local> local;
@@ -136,6 +136,7 @@ struct FrameCache::Mesh {
   // than two).
   std::vector<D3> positions;
   double tolerance = 0, separation = 0;
+  double largest = 0;  // the largest |coordinate| of the positions
   // Vertices: a location and the Stream vertex holding the attribute values
   // (batch relative to the object, vertex in the batch), and a hash of those.
   // plain: no batch has attributes; vertex v is location v, and

@@ -33,7 +33,11 @@ constexpr uint32_t kSegment = 0x40000000u;
 }  // namespace
 
 void buildEdges(const U3* tri, size_t nt, const U2* seg, size_t ns, size_t nl, EdgeSet& out, EdgeWork& w) {
-  out.clear();
+  // (triangle_edges, segment_edges and edge_faces keep their sizes: they
+  // are written over in full, without first being filled with defaults.)
+  out.edges.clear();
+  out.same_direction.clear();
+  out.boundary = out.nonmanifold = 0;
   std::vector<uint32_t>& bucket = w.bucket;
   bucket.assign(nl + 2, 0);
   out.triangle_edges.resize(nt);
@@ -62,14 +66,17 @@ void buildEdges(const U3* tri, size_t nt, const U2* seg, size_t ns, size_t nl, E
   {
     uint64_t* h = half.data();
     uint32_t* fill = bucket.data() + 1;
+    auto put = [&](uint32_t a, uint32_t b, uint32_t ref) {
+      const uint32_t lo = a < b ? a : b, hi = a < b ? b : a;
+      h[fill[lo]++] = uint64_t(hi) << 32 | (ref << 1) | uint32_t(a > b);
+    };
     for (size_t t = 0; t < nt; ++t) {
-      const U3& l = tri[t];
-      if (l[0] == l[1] || l[1] == l[2] || l[0] == l[2]) continue;
-      for (uint32_t k = 0; k < 3; ++k) {
-        const uint32_t a = l[k], b = l[k == 2 ? 0 : k + 1];
-        const uint32_t lo = a < b ? a : b, hi = a < b ? b : a;
-        h[fill[lo]++] = uint64_t(hi) << 32 | (uint32_t(t << 2 | k) << 1) | uint32_t(a > b);
-      }
+      const uint32_t a = tri[t][0], b = tri[t][1], c = tri[t][2];
+      if (a == b || b == c || a == c) continue;
+      const uint32_t r = uint32_t(t) << 2;
+      put(a, b, r);
+      put(b, c, r | 1);
+      put(c, a, r | 2);
     }
     for (size_t i = 0; i < ns; ++i) {
       const uint32_t a = seg[i][0], b = seg[i][1];
@@ -97,6 +104,7 @@ void buildEdges(const U3* tri, size_t nt, const U2* seg, size_t ns, size_t nl, E
     if (local.size() < n) local.resize(n), slot.resize(n);
     const uint32_t base = uint32_t(out.edges.size());
     uint32_t m = 0;
+    bool crowded = false;  // an edge with three faces or more: faces laid out in a second pass
     for (uint32_t i = 0; i < n; ++i) {
       const uint64_t h = half[first + i];
       const uint32_t hi = uint32_t(h >> 32);
@@ -107,22 +115,36 @@ void buildEdges(const U3* tri, size_t nt, const U2* seg, size_t ns, size_t nl, E
         j = 0;
         while (j < m && local[j].hi != hi) ++j;
       }
-      if (j == m) local[m++] = {hi, 0, 0, 0, 0, 0};
-      slot[i] = j;
       EdgeWork::Local& e = local[j];
+      if (j == m) {
+        e.hi = hi;
+        e.count = 0;
+        e.dir0 = e.same = e.drawn = 0;
+        ++m;
+      }
+      slot[i] = j;
       const uint32_t code = uint32_t(h), ref = code >> 1;
       if (ref & kSegment) {
         out.segment_edges[ref & ~kSegment] = base + j;
         e.drawn = 1;
-      } else {
-        tri_edge[ref >> 2][ref & 3] = base + j;
-        // The first face's direction is kept until the second comes.
-        if (e.count == 0) e.dir0 = uint8_t(code & 1);
-        else if (e.count == 1) e.same = uint8_t(e.dir0 == (code & 1));
-        e.count++;
+        continue;
       }
+      const uint32_t t = ref >> 2;
+      tri_edge[t][ref & 3] = base + j;
+      // The first face's direction is kept until the second comes.
+      if (e.count == 0) {
+        e.dir0 = uint8_t(code & 1);
+        e.face[0] = t;
+      } else if (e.count == 1) {
+        e.same = uint8_t(e.dir0 == (code & 1));
+        e.face[1] = t;
+      } else {
+        crowded = true;
+      }
+      e.count++;
     }
-    // The bucket's edges take consecutive runs of edge_faces.
+    // The bucket's edges take consecutive runs of edge_faces, faces in
+    // half-edge order (ascending triangles).
     for (uint32_t j = 0; j < m; ++j) {
       EdgeWork::Local& e = local[j];
       Edge ed;
@@ -134,15 +156,19 @@ void buildEdges(const U3* tri, size_t nt, const U2* seg, size_t ns, size_t nl, E
       if (e.count >= 3) { ed.flags |= kEdgeNonManifold; out.nonmanifold++; }
       out.edges.push_back(ed);
       out.same_direction.push_back(e.count >= 2 ? e.same : 0);
-      e.first_face = faces;
+      if (!crowded) {
+        if (e.count > 0) edge_faces[faces] = e.face[0];
+        if (e.count > 1) edge_faces[faces + 1] = e.face[1];
+      }
+      e.face[0] = faces;  // from here: where its next face goes (crowded buckets)
       faces += e.count;
     }
-    // Faces in half-edge order: ascending triangles.
-    for (uint32_t i = 0; i < n; ++i) {
-      const uint32_t ref = uint32_t(half[first + i]) >> 1;
-      if (ref & kSegment) continue;
-      edge_faces[local[slot[i]].first_face++] = ref >> 2;
-    }
+    if (crowded)
+      for (uint32_t i = 0; i < n; ++i) {
+        const uint32_t ref = uint32_t(half[first + i]) >> 1;
+        if (ref & kSegment) continue;
+        edge_faces[local[slot[i]].face[0]++] = ref >> 2;
+      }
   }
   out.edge_faces.resize(faces);
 }

@@ -112,7 +112,7 @@ void FrameCache::Mesh::clear() {
   fingerprint = 0;
   has_fingerprint = false;
   positions.clear();
-  tolerance = separation = 0;
+  tolerance = separation = largest = 0;
   plain = false;
   vertex_count = 0;
   vertex_location.clear();
@@ -304,103 +304,94 @@ void buildObjectMesh(const Stream& s, const ObjectRange& o, const BuildOptions& 
       const uint32_t stride = layoutOf(bt.attribs).stride;
       const float* d = s.vertices(bt);
       const uint32_t nv = bt.vertex_count;
-      // Looking ahead: whether a vertex repeats one of the 6 before it (a
-      // triangle shares two corners with the one before, a quad's second
-      // triangle two with its first), else its hash, its recent entry
-      // fetched and, halfway, when the recent table will likely not answer
-      // it, its position located and its grid cell fetched.
-      constexpr uint32_t kAhead = 16, kHalf = 8, kBack = 6;
-      struct Ahead {
-        uint64_t hash;
-        uint32_t back;  // 1..6: the same bits as the vertex that many before; 0: none
-        bool located;   // q and where hold the position and its cell
-        bool finite;
-        D3 q;
-        GridWelder::Where where;
-      };
-      Ahead ahead[kAhead];
-      auto fetch = [&](uint32_t v) {
-        const float* p = d + size_t(v) * stride;
-        uint32_t bits[4];
-        std::memcpy(bits, p, 16);
-        Ahead& a = ahead[v % kAhead];
-        a.located = false;
-        a.back = 0;
-        if (v >= kBack) {
-          // Unrolled: the common case.
-          const size_t st = stride;
-          if (same16(p - st, p)) a.back = 1;
-          else if (same16(p - 2 * st, p)) a.back = 2;
-          else if (same16(p - 3 * st, p)) a.back = 3;
-          else if (same16(p - 4 * st, p)) a.back = 4;
-          else if (same16(p - 5 * st, p)) a.back = 5;
-          else if (same16(p - 6 * st, p)) a.back = 6;
-          if (a.back) return;
-        } else {
-          for (uint32_t k = 1; k <= v; ++k)
-            if (same16(p - size_t(k) * stride, p)) {
-              a.back = k;
-              return;
-            }
-        }
-        a.hash = pointHash(bits);
-        prefetchLine(&recent[a.hash & (kRecent - 1)]);
-      };
-      auto fetchCell = [&](uint32_t v) {
-        Ahead& a = ahead[v % kAhead];
-        if (a.back) return;
-        const float* p = d + size_t(v) * stride;
-        uint32_t bits[4];
-        std::memcpy(bits, p, 16);
-        const RecentPoint& r = recent[a.hash & (kRecent - 1)];
-        if (r.location != kUnset && sameBits(r.bits, bits)) return;
-        a.located = true;
-        a.finite = positionOf(p, a.q);
-        if (!a.finite) return;
-        sc.welder.locate(a.q, a.where);
-        sc.welder.prefetchHome(a.where);
-      };
-      for (uint32_t v = 0; v < std::min(nv, kAhead); ++v) fetch(v);
-      for (uint32_t v = 0; v < std::min(nv, kHalf); ++v) fetchCell(v);
-      for (uint32_t v = 0; v < nv; ++v, ++at) {
-        Ahead& a = ahead[v % kAhead];
-        uint32_t loc;
-        if (a.back) {
-          loc = location_of[at - a.back];
-        } else {
-          const float* p = d + size_t(v) * stride;
+      // In blocks: first whether each vertex repeats one of the 6 before it
+      // (a triangle shares two corners with the one before, a quad's second
+      // triangle two with its first), else its hash and its recent entry
+      // fetched; then, for those the recent table will likely not answer,
+      // the position located and its grid cell fetched; then each vertex in
+      // order.
+      constexpr uint32_t kBlock = 256, kBack = 6;
+      uint8_t back[kBlock];
+      uint8_t located[kBlock];  // 1: q and where hold the position and its cell; 2: not finite
+      uint64_t hashes[kBlock];
+      D3 q[kBlock];
+      GridWelder::Where where[kBlock];
+      for (uint32_t v0 = 0; v0 < nv; v0 += kBlock) {
+        const uint32_t n = std::min(kBlock, nv - v0);
+        const float* pb = d + size_t(v0) * stride;
+        const size_t st = stride;
+        for (uint32_t i = 0; i < n; ++i) {
+          const float* p = pb + i * st;
+          uint8_t k = 0;
+          if (v0 + i >= kBack) {
+            if (same16(p - st, p)) k = 1;
+            else if (same16(p - 2 * st, p)) k = 2;
+            else if (same16(p - 3 * st, p)) k = 3;
+            else if (same16(p - 4 * st, p)) k = 4;
+            else if (same16(p - 5 * st, p)) k = 5;
+            else if (same16(p - 6 * st, p)) k = 6;
+          } else {
+            for (uint32_t j = 1; j <= v0 + i && !k; ++j)
+              if (same16(p - j * st, p)) k = uint8_t(j);
+          }
+          back[i] = k;
+          located[i] = 0;
+          if (k) continue;
           uint32_t bits[4];
           std::memcpy(bits, p, 16);
-          RecentPoint& r = recent[a.hash & (kRecent - 1)];
-          if (r.location != kUnset && sameBits(r.bits, bits)) {
-            loc = r.location;
-          } else {
-            if (!a.located) {
-              a.finite = positionOf(p, a.q);
-              if (a.finite) sc.welder.locate(a.q, a.where);
-            }
-            if (!a.finite) {
-              loc = kNone;
-            } else {
-              const uint32_t next = uint32_t(m.positions.size());
-              loc = sc.welder.weldAt(a.q, a.where, next);
-              if (loc == next) {
-                m.positions.push_back(a.q);
-                if (plain && want_source) m.vertex_source.push_back({b, v});
-              }
-            }
-            std::memcpy(r.bits, bits, 16);
-            r.location = loc;
-          }
+          hashes[i] = pointHash(bits);
+          prefetchLine(&recent[hashes[i] & (kRecent - 1)]);
         }
-        location_of[at] = loc;
-        if (v + kAhead < nv) fetch(v + kAhead);
-        if (v + kHalf < nv) fetchCell(v + kHalf);
+        for (uint32_t i = 0; i < n; ++i) {
+          if (back[i]) continue;
+          const float* p = pb + i * st;
+          const RecentPoint& r = recent[hashes[i] & (kRecent - 1)];
+          if (r.location != kUnset && same16(r.bits, p)) continue;
+          if (!positionOf(p, q[i])) {
+            located[i] = 2;
+            continue;
+          }
+          located[i] = 1;
+          sc.welder.locate(q[i], where[i]);
+          sc.welder.prefetchHome(where[i]);
+        }
+        uint32_t* out = location_of.data() + at;
+        for (uint32_t i = 0; i < n; ++i) {
+          if (back[i]) {
+            out[i] = out[int64_t(i) - back[i]];
+            continue;
+          }
+          const float* p = pb + i * st;
+          RecentPoint& r = recent[hashes[i] & (kRecent - 1)];
+          if (r.location != kUnset && same16(r.bits, p)) {
+            out[i] = r.location;
+            continue;
+          }
+          if (!located[i]) {
+            located[i] = positionOf(p, q[i]) ? 1 : 2;
+            if (located[i] == 1) sc.welder.locate(q[i], where[i]);
+          }
+          uint32_t loc = kNone;
+          if (located[i] == 1) {
+            const uint32_t next = uint32_t(m.positions.size());
+            loc = sc.welder.weldAt(q[i], where[i], next);
+            if (loc == next) {
+              m.positions.push_back(q[i]);
+              if (plain && want_source) m.vertex_source.push_back({b, v0 + i});
+            }
+          }
+          std::memcpy(r.bits, p, 16);
+          r.location = loc;
+          out[i] = loc;
+        }
+        at += n;
       }
     }
   }
   m.separation = m.positions.size() < 2 ? std::numeric_limits<double>::infinity()
                                         : (tol > 0 ? sc.welder.nearestMiss() : 0.0);
+  for (int k = 0; k < 3; ++k)
+    if (hi[k] >= lo[k]) m.largest = std::max({m.largest, std::fabs(lo[k]), std::fabs(hi[k])});
 
   // Vertices: a location and the attribute values (everything after the
   // position in the interleaved record) under the batch's attribute set.

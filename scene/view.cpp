@@ -21,6 +21,9 @@ void computeFaceNormals(Frame& f, FrameWork& w, const Stream& s, bool want_facin
     parallelHalves(last - first, threads ? 200000 : ~size_t(0), [&](size_t b, size_t e) {
       for (size_t t = first + b; t < first + e; ++t) {
         Triangle& tr = f.triangles[t];
+        // The view-dependent bits are set here from scratch (a kept
+        // topology still has last frame's).
+        tr.flags &= ~uint32_t(kTriangleZeroArea | kTriangleFront);
         if (want_facing) w.facing[t] = 0;
         if (tr.flags & kTriangleDegenerate) {
           f.face_normals[t] = {0, 0, 0};
@@ -31,13 +34,18 @@ void computeFaceNormals(Frame& f, FrameWork& w, const Stream& s, bool want_facin
         const D3& a = w.eye[l[0]];
         const D3& b3 = w.eye[l[1]];
         const D3& c = w.eye[l[2]];
-        const D3 n = normalized(cross(sub(b3, a), sub(c, a)));
-        w.face_normals[t] = n;
-        f.face_normals[t] = toFloat(n);
-        if (n[0] == 0 && n[1] == 0 && n[2] == 0) {
+        const D3 x = cross(sub(b3, a), sub(c, a));
+        const double len = length(x);
+        if (!(len > 0) || !std::isfinite(len)) {
+          w.face_normals[t] = {0, 0, 0};
+          f.face_normals[t] = {0, 0, 0};
           tr.flags |= kTriangleZeroArea;
           continue;
         }
+        const double inv = 1 / len;
+        const D3 n = {x[0] * inv, x[1] * inv, x[2] * inv};
+        w.face_normals[t] = n;
+        f.face_normals[t] = toFloat(n);
         if (!want_facing) continue;
         const double d = ortho ? n[2] : -dot(n, a);
         const int8_t facing = d > 0 ? 1 : (d < 0 ? -1 : 0);
@@ -65,6 +73,7 @@ void computeEdgeFlags(Frame& f, FrameWork& w, bool want_sil, bool want_crease, d
       // Only an edge with exactly two faces has a well-defined pair of
       // neighbours; non-manifold edges (coincident or fin faces) stay unflagged.
       if (e.face_count != 2) continue;
+      e.flags &= ~uint32_t(kEdgeSilhouette | kEdgeCrease);  // set here from scratch
       const uint32_t f0 = f.edge_faces[e.first_face], f1 = f.edge_faces[e.first_face + 1];
       // Consistent windings traverse a shared edge in opposite directions.
       const double flip = w.same_direction[i] ? -1.0 : 1.0;

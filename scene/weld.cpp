@@ -199,10 +199,10 @@ void GridWelder::reset(size_t expected, double tolerance, const std::array<doubl
   cell_ = radius_ > 0 ? radius_ * kCellsPerRadius : 1.0;
   inv_cell_ = 1.0 / cell_;
   miss2_ = std::numeric_limits<double>::infinity();
-  // Room for the expected cells at most half full: most points are alone
-  // in their cell.
+  // Room for the expected cells at most three quarters full: most points
+  // are alone in their cell.
   size_t cap = 1024;
-  while (cap < expected * 2) cap <<= 1;
+  while (cap * 3 < expected * 4) cap <<= 1;
   cells_.assign(cap, Cell{0, kEmpty});
   used_ = 0;
   reps_.clear();
@@ -212,10 +212,6 @@ void GridWelder::reset(size_t expected, double tolerance, const std::array<doubl
 double GridWelder::nearestMiss() const {
   if (radius_ <= tolerance_) return tolerance_;
   return std::min(radius_, std::sqrt(miss2_));
-}
-
-uint32_t GridWelder::cellTag(int32_t x, int32_t y, int32_t z) {
-  return uint32_t(mix64((uint64_t(uint32_t(x)) << 32 | uint32_t(y)) * 0x9e3779b97f4a7c15ull ^ uint32_t(z)) >> 32);
 }
 
 void GridWelder::grow() {
@@ -245,23 +241,26 @@ void GridWelder::locate(const std::array<double, 3>& p, Where& w) const {
   const double r = radius_;
   for (int k = 0; k < 3; ++k) {
     const double f = p[k] * inv_cell_;
-    // floor(f), without a call where f fits an integer comfortably.
+    // floor(f), clamped to what a cell coordinate holds (far beyond any
+    // tolerance's cells: exact mode, or coordinates near the float limit).
     double fl;
-    if (std::fabs(f) < 0x1p52) {
+    if (std::fabs(f) < double(kMaxCell)) {
       fl = double(int64_t(f));
       if (fl > f) fl -= 1;
     } else {
-      fl = std::floor(f);
+      fl = std::clamp(std::floor(f), -double(kMaxCell), double(kMaxCell));
     }
-    w.cell[k] = int32_t(std::clamp(fl, -double(kMaxCell), double(kMaxCell)));
-    const double local = (p[k] - fl * cell_);  // 0 .. cell
-    w.near[k] = int8_t(r > 0 && local <= r ? -1 : (r > 0 && cell_ - local <= r ? 1 : 0));
+    w.cell[k] = int32_t(fl);
+    const double local = p[k] - fl * cell_;  // 0 .. cell (unless clamped)
+    w.near[k] = int8_t(local <= r ? -1 : (cell_ - local <= r ? 1 : 0));
   }
+  if (!(r > 0)) w.near[0] = w.near[1] = w.near[2] = 0;
+  w.tag = cellTag(w.cell[0], w.cell[1], w.cell[2]);
 }
 
 void GridWelder::prefetchAt(const Where& w) const {
   const size_t mask = cells_.size() - 1;
-  prefetchLine(&cells_[cellTag(w.cell[0], w.cell[1], w.cell[2]) & mask]);
+  prefetchLine(&cells_[w.tag & mask]);
   // The neighbours across the faces it is near, too (one axis at a time
   // covers most; corners are rare).
   for (int k = 0; k < 3; ++k)
@@ -272,9 +271,7 @@ void GridWelder::prefetchAt(const Where& w) const {
     }
 }
 
-void GridWelder::prefetchHome(const Where& w) const {
-  prefetchLine(&cells_[cellTag(w.cell[0], w.cell[1], w.cell[2]) & (cells_.size() - 1)]);
-}
+void GridWelder::prefetchHome(const Where& w) const { prefetchLine(&cells_[w.tag & (cells_.size() - 1)]); }
 
 void GridWelder::prefetch(const std::array<double, 3>& p) const {
   Where w;
@@ -286,37 +283,50 @@ uint32_t GridWelder::weldAt(const std::array<double, 3>& p, const Where& w, uint
   const double tol2 = tolerance_ * tolerance_, r2 = radius_ * radius_;
   double miss2 = miss2_;
   uint32_t best = kEmpty;
-  uint32_t home_tag = 0;
-  for (int dz = 0; dz < 2; ++dz) {
-    if (dz && !w.near[2]) break;
-    for (int dy = 0; dy < 2; ++dy) {
-      if (dy && !w.near[1]) break;
-      for (int dx = 0; dx < 2; ++dx) {
-        if (dx && !w.near[0]) break;
-        const uint32_t tag =
-            cellTag(w.cell[0] + dx * w.near[0], w.cell[1] + dy * w.near[1], w.cell[2] + dz * w.near[2]);
-        if (!(dx | dy | dz)) home_tag = tag;
-        const uint32_t* head = findCell(tag, false);
-        for (uint32_t r = head ? *head : kEmpty; r != kEmpty; r = reps_[r].next) {
-          const Rep& rep = reps_[r];
-          if (rep.group != group) continue;
-          const double ddx = rep.p[0] - p[0], ddy = rep.p[1] - p[1], ddz = rep.p[2] - p[2];
-          const double d2 = ddx * ddx + ddy * ddy + ddz * ddz;
-          if (d2 <= tol2) {
-            if (rep.index < best) best = rep.index;
-          } else if (d2 <= r2 && d2 < miss2) {
-            miss2 = d2;
-          }
+  auto scan = [&](uint32_t head) {
+    for (uint32_t r = head; r != kEmpty; r = reps_[r].next) {
+      const Rep& rep = reps_[r];
+      if (rep.group != group) continue;
+      const double ddx = rep.p[0] - p[0], ddy = rep.p[1] - p[1], ddz = rep.p[2] - p[2];
+      const double d2 = ddx * ddx + ddy * ddy + ddz * ddz;
+      if (d2 <= tol2) {
+        if (rep.index < best) best = rep.index;
+      } else if (d2 <= r2 && d2 < miss2) {
+        miss2 = d2;
+      }
+    }
+  };
+  // The home cell: found, or where it would go.
+  if (used_ * 4 >= cells_.size() * 3) grow();
+  const size_t mask = cells_.size() - 1;
+  size_t home = w.tag & mask;
+  while (cells_[home].head != kEmpty && cells_[home].tag != w.tag) home = (home + 1) & mask;
+  scan(cells_[home].head);
+  if (w.near[0] | w.near[1] | w.near[2]) {
+    for (int dz = 0; dz < 2; ++dz) {
+      if (dz && !w.near[2]) break;
+      for (int dy = 0; dy < 2; ++dy) {
+        if (dy && !w.near[1]) break;
+        for (int dx = 0; dx < 2; ++dx) {
+          if (dx && !w.near[0]) break;
+          if (!(dx | dy | dz)) continue;
+          const uint32_t tag =
+              cellTag(w.cell[0] + dx * w.near[0], w.cell[1] + dy * w.near[1], w.cell[2] + dz * w.near[2]);
+          if (tag == w.tag) continue;  // the same chain as home
+          if (const uint32_t* head = findCell(tag, false)) scan(*head);
         }
       }
     }
   }
   if (best != kEmpty) return best;
   miss2_ = miss2;  // p becomes a representative: its distances count
-  if (used_ * 2 >= cells_.size()) grow();
-  uint32_t* head = findCell(home_tag, true);
-  reps_.push_back({p, index, *head, group});
-  *head = uint32_t(reps_.size() - 1);
+  Cell& c = cells_[home];
+  if (c.head == kEmpty) {
+    c.tag = w.tag;
+    ++used_;
+  }
+  reps_.push_back({p, index, c.head, group});
+  c.head = uint32_t(reps_.size() - 1);
   return index;
 }
 

@@ -81,6 +81,7 @@ class GridWelder {
   // The same in two steps: where p falls (computed once), then the weld.
   struct Where {
     int32_t cell[3];
+    uint32_t tag;    // of the home cell
     int8_t near[3];  // -1 / +1: within the radius of the lower / upper face; 0: neither
   };
   void locate(const std::array<double, 3>& p, Where& w) const;
@@ -110,7 +111,9 @@ class GridWelder {
   };
   void prefetchAt(const Where& w) const;
   uint32_t* findCell(uint32_t tag, bool insert);
-  static uint32_t cellTag(int32_t x, int32_t y, int32_t z);
+  static uint32_t cellTag(int32_t x, int32_t y, int32_t z) {
+    return uint32_t(mix64((uint64_t(uint32_t(x)) << 32 | uint32_t(y)) * 0x9e3779b97f4a7c15ull ^ uint32_t(z)) >> 32);
+  }
   void grow();
 
   const std::array<double, 3>* points_ = nullptr;

@@ -36,6 +36,8 @@ class Restyler {
   const styles::Style* style() const { return renderer_->style(); }
   Renderer& renderer() { return *renderer_; }
   Context& context() { return *context_; }
+  // The compiler setStyle uses (thread-safe: a style watcher may warm its cache).
+  ShaderCompiler& compiler() { return *compiler_; }
 
   // Rebuilds stream as a Frame with the style's needs and draws it.
   Status render(const scene::Stream& stream, const RenderSettings& settings, Pixels& pixels, FrameTimes* times = nullptr);

@@ -42,6 +42,23 @@ target_compile_definitions(restyle_styles_e2e_tests PRIVATE
 gtest_discover_tests(restyle_styles_e2e_tests PROPERTIES TIMEOUT 60 ENVIRONMENT "${RESTYLE_TEST_ENV}")
 add_dependencies(restyle_styles_e2e_tests restyle restyle_layer restyle-demo app_immediate)
 
+# Hot reload (view_e2e_test.cpp): `restyle view --out` on a copied toon
+# style while its file, fragment shader and an include are edited, broken
+# (GLSL, TOML, range, missing include: file:line once) and fixed; --orbit,
+# --exit-after; `restyle run --present headless --watch` on the looping demo.
+add_executable(restyle_view_e2e_tests view_e2e_test.cpp process.cpp ${CMAKE_SOURCE_DIR}/tests/vk/image_compare.cpp)
+target_link_libraries(restyle_view_e2e_tests PRIVATE restyle_vk GTest::gtest_main)
+if(TARGET restyle_warnings)
+  target_link_libraries(restyle_view_e2e_tests PRIVATE restyle_warnings)
+endif()
+target_include_directories(restyle_view_e2e_tests PRIVATE ${CMAKE_SOURCE_DIR})
+target_compile_definitions(restyle_view_e2e_tests PRIVATE
+  RESTYLE_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  RESTYLE_SOURCE_TREE="${CMAKE_SOURCE_DIR}"
+  RESTYLE_E2E_CHILD_ENV="${RESTYLE_E2E_CHILD_ENV}")
+gtest_discover_tests(restyle_view_e2e_tests PROPERTIES TIMEOUT 90 ENVIRONMENT "${RESTYLE_TEST_ENV}")
+add_dependencies(restyle_view_e2e_tests restyle restyle_layer restyle-demo)
+
 # `restyle run --present inplace` (inplace_e2e_test.cpp): the styled image in
 # restyle-demo's OSMesa buffer and in a GLX window under Xvfb (read back from
 # the X server), compared with `restyle render` of a capture; the program's
