@@ -44,7 +44,7 @@ The layer (librestyle.so) can also be preloaded by hand; it reads:
                              OSMesa contexts)
   RESTYLE_MAX_VERTICES=N     frames with more vertices are not recorded (32000000)
   RESTYLE_RECORD=1           build every frame's Stream even without a capture
-  RESTYLE_PRESENT=passthrough|headless|inplace
+  RESTYLE_PRESENT=passthrough|headless|inplace|overlay
                              headless: draw each frame in RESTYLE_STYLE with Vulkan
                              into RESTYLE_OUT/frame-NNNNN.png (what run --present
                              headless sets); RESTYLE_FRAMES then counts images;
@@ -52,7 +52,13 @@ The layer (librestyle.so) can also be preloaded by hand; it reads:
                              back buffer before its swap (OSMesa and single-buffered:
                              its buffer, before glFinish), GL state left as it was;
                              needs a compatibility-profile context. The RESTYLE_STYLE,
-                             _SIZE, _MSAA, _EVERY, _DEVICE, _STATS settings apply to it too
+                             _SIZE, _MSAA, _EVERY, _DEVICE, _STATS settings apply to it too;
+                             overlay: a borderless window of its own over each program
+                             window (GLX), following its moves and resizes, never taking
+                             focus or clicks; keys F9/F10 next/previous style, F11 restyle
+                             on/off, F12 capture the next frame to $XDG_RUNTIME_DIR (or
+                             the working directory)/restyle-capture-N.rsf. Without a
+                             GLX window it logs why and passes the program through
   RESTYLE_STYLE=FILE         headless: the style file (default passthrough)
   RESTYLE_OUT=DIR            headless: where the images go (restyle-out)
   RESTYLE_STATS=FILE         headless: one JSON line of statistics per image
@@ -319,7 +325,8 @@ int runCapture(const CaptureOptions& o, const std::vector<std::string>& program)
 }
 
 struct RunOptions {
-  std::string present = "passthrough";
+  // overlay where there is a display (DISPLAY set), else passthrough
+  std::string present = std::getenv("DISPLAY") && *std::getenv("DISPLAY") ? "overlay" : "passthrough";
   bool record = false;
   std::string style = "passthrough", out = "restyle-out", stats, size, device;
   uint64_t frames = 0, every = 1, skip = 0;
@@ -331,8 +338,8 @@ struct RunOptions {
 
 int runProgram(const RunOptions& o, const std::vector<std::string>& program) {
   if (program.empty()) return fail("run: no program given (restyle run -- PROGRAM ARGS...)");
-  if (o.present != "passthrough" && o.present != "headless" && o.present != "inplace")
-    return fail("--present " + o.present + ": this build has passthrough, headless and inplace");
+  if (o.present != "passthrough" && o.present != "headless" && o.present != "inplace" && o.present != "overlay")
+    return fail("--present " + o.present + ": this build has passthrough, headless, inplace and overlay");
   const std::string layer = layerPath();
   if (!fs::exists(layer)) return fail("the layer is missing: " + layer + " (set RESTYLE_LAYER)");
   Launch l;
@@ -340,7 +347,7 @@ int runProgram(const RunOptions& o, const std::vector<std::string>& program) {
   l.env = preloadEnv(layer);
   l.env.push_back({"RESTYLE_PRESENT", o.present});
   if (o.record) l.env.push_back({"RESTYLE_RECORD", "1"});
-  if (o.present == "headless" || o.present == "inplace") {  // inplace: the same settings, no images written
+  if (o.present == "headless" || o.present == "inplace" || o.present == "overlay") {  // inplace: the same settings, no images written
     const std::string style = restyle::styles::resolveStylePath(o.style);
     if (style.empty()) return fail("--style " + o.style + ": no such built-in style or file (restyle styles)");
     uint32_t w = 0, h = 0;
@@ -434,8 +441,10 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "Run a GL program under the layer, restyled (or passed through unchanged)");
   RunOptions rn;
   run->add_option("--present", rn.present,
-                  "passthrough (the program unchanged), headless (each frame styled into DIR/frame-NNNNN.png) or "
-                  "inplace (each frame styled into the program's own window or OSMesa buffer)")
+                  "passthrough (the program unchanged), headless (each frame styled into DIR/frame-NNNNN.png), "
+                  "inplace (each frame styled into the program's own window or OSMesa buffer) or overlay (a "
+                  "window kept over the program's showing the styled frame; F9/F10 next/previous style, F11 "
+                  "on/off, F12 capture; the default when DISPLAY is set)")
       ->check(CLI::IsMember({"passthrough", "headless", "inplace", "overlay"}));
   run->add_option("--style", rn.style, "headless: a built-in style (restyle styles) or a style file");
   run->add_option("--out", rn.out, "headless: the directory for frame-NNNNN.png (default restyle-out)");

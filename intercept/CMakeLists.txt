@@ -42,6 +42,9 @@ set_target_properties(restyle_layer PROPERTIES
 target_include_directories(restyle_layer PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(restyle_layer PRIVATE restyle_mirror restyle_scene restyle_vk restyle_info restyle_warnings nlohmann_json::nlohmann_json
   Threads::Threads ${CMAKE_DL_LIBS})
+# The overlay's window: its own X connection (xcb; SHAPE for click-through).
+pkg_check_modules(XCB REQUIRED IMPORTED_TARGET xcb xcb-shape)
+target_link_libraries(restyle_layer PRIVATE PkgConfig::XCB)
 # The layer lives inside someone else's process: its C++ runtime is its own
 # (static, hidden), only GL/GLX/EGL/OSMesa names and dlsym are exported, and
 # references to our own exports bind inside the library.

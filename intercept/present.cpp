@@ -86,6 +86,7 @@ void fail(Presenter& p, const std::string& why) {
   log("%s; passing the program's rendering through", why.c_str());
   p.failed = true;
   p.restyler.reset();
+  closeOverlay();  // no stale styled image over the program's own
 }
 
 bool start(Presenter& p, const PresentConfig& c) {
@@ -286,6 +287,7 @@ uint64_t presentFrame(const PresentConfig& c, const scene::Stream& stream, const
   }
   p.last_frame = now;
   if (!p.enabled || p.seen++ % c.every != 0) {
+    if (c.mode == PresentMode::Overlay) idleOverlay(target, !p.enabled);
     publishStatus(p, c, nullptr);
     return p.shown;
   }

@@ -74,5 +74,10 @@ nlohmann::json presentStatus();
 // with a reason when the image could not be shown.
 bool showInplace(const vk::Pixels& pixels, const FrameTarget& target, std::string& error);
 bool showOverlay(const vk::Pixels& pixels, const FrameTarget& target, std::string& error);
+// The overlay between drawn frames: its keys are read; hide (restyle is
+// off): its windows are unmapped until showOverlay shows them again.
+void idleOverlay(const FrameTarget& target, bool hide) noexcept;
+// The presenter gave up: the overlay's windows go, the program's own show.
+void closeOverlay() noexcept;
 
 }  // namespace restyle::intercept

@@ -112,7 +112,7 @@ bool layerAvailable(const char* name) {
   return false;
 }
 
-Result<VkInstance> makeInstance(bool validate) {
+Result<VkInstance> makeInstance(bool validate, const std::vector<std::string>& extra = {}) {
   VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
   app.pApplicationName = "restyle";
   app.pEngineName = "restyle";
@@ -126,6 +126,7 @@ Result<VkInstance> makeInstance(bool validate) {
     layers.push_back(kValidationLayer);
     extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
   }
+  for (const std::string& e : extra) extensions.push_back(e.c_str());
   ci.enabledLayerCount = uint32_t(layers.size());
   ci.ppEnabledLayerNames = layers.data();
   ci.enabledExtensionCount = uint32_t(extensions.size());
@@ -170,7 +171,7 @@ std::string Context::lastValidationMessage() const {
 
 Result<std::unique_ptr<Context>> Context::create(const ContextOptions& options) {
   std::unique_ptr<Context> c(new Context());
-  auto instance = makeInstance(options.validate);
+  auto instance = makeInstance(options.validate, options.instance_extensions);
   if (!instance) return instance.error();
   c->instance_ = *instance;
   if (options.validate) {
@@ -235,6 +236,7 @@ Result<std::unique_ptr<Context>> Context::create(const ContextOptions& options) 
   std::vector<const char*> extensions;
   const bool core13 = c->props_.apiVersion >= VK_API_VERSION_1_3;
   if (!core13) extensions.push_back(VK_KHR_DYNAMIC_RENDERING_EXTENSION_NAME);
+  for (const std::string& e : options.device_extensions) extensions.push_back(e.c_str());
   VkDeviceCreateInfo di{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
   di.pNext = &dynamic;
   di.queueCreateInfoCount = 1;

@@ -29,6 +29,9 @@ struct ContextOptions {
   // name contains it (case-insensitive).
   std::string device;
   bool validate = false;  // VK_LAYER_KHRONOS_validation with a debug messenger
+  // Extensions enabled besides restyle's own: a window's surface extensions
+  // (VK_KHR_surface, VK_KHR_xcb_surface) and VK_KHR_swapchain for the overlay.
+  std::vector<std::string> instance_extensions, device_extensions;
 };
 
 class Context {

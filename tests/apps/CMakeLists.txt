@@ -60,5 +60,9 @@ foreach(app app_glx_loop app_inplace_state_glx app_inplace_state)
   endif()
 endforeach()
 
+# app_overlay: a GLX window the overlay tests move, resize and hide (tests/e2e/overlay_e2e_test.cpp).
+add_executable(app_overlay app_overlay.c)
+target_link_libraries(app_overlay PRIVATE OpenGL::GL OpenGL::GLX X11::X11)
+
 # Every GL test program, for the e2e tests' dependencies.
 set(RESTYLE_TEST_APPS ${RESTYLE_OSMESA_APPS} app_glx CACHE INTERNAL "GL test programs")

@@ -81,3 +81,20 @@ foreach(t restyle_inplace_e2e_tests restyle_fault_e2e_tests)
   add_dependencies(${t} restyle restyle_layer restyle-demo)
 endforeach()
 add_dependencies(restyle_inplace_e2e_tests app_glx_loop app_inplace_state app_inplace_state_glx)
+
+# The overlay present mode under Xvfb (overlay_e2e_test.cpp): the overlay
+# window over app_overlay's as it moves, resizes and hides, read back with
+# xwd; its keys through XTest; the fallback without a GLX window; pencil
+# glxgears (the screenshot in docs/: RESTYLE_SCREENSHOT=PATH).
+find_package(X11 REQUIRED)
+add_executable(restyle_overlay_e2e_tests overlay_e2e_test.cpp process.cpp)
+target_link_libraries(restyle_overlay_e2e_tests PRIVATE restyle_vk X11::X11 X11::Xtst X11::Xext GTest::gtest_main)
+if(TARGET restyle_warnings)
+  target_link_libraries(restyle_overlay_e2e_tests PRIVATE restyle_warnings)
+endif()
+target_include_directories(restyle_overlay_e2e_tests PRIVATE ${CMAKE_SOURCE_DIR})
+target_compile_definitions(restyle_overlay_e2e_tests PRIVATE
+  RESTYLE_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  RESTYLE_E2E_CHILD_ENV="${RESTYLE_E2E_CHILD_ENV}")
+gtest_discover_tests(restyle_overlay_e2e_tests PROPERTIES TIMEOUT 60 ENVIRONMENT "${RESTYLE_TEST_ENV}")
+add_dependencies(restyle_overlay_e2e_tests restyle restyle_layer app_overlay app_immediate)
