@@ -297,15 +297,37 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
     }
   }
   if (sc.meshes.size() < nr && !cache) sc.meshes.resize(nr);
+  // The last mesh to be built (if large) builds its edges on a second
+  // thread from when its locations are known, while this thread goes on
+  // (no other mesh is built meanwhile: they share the builder's scratch).
+  size_t early = kNone;
+  if (want_edges && shortcuts) {
+    std::vector<uint64_t> seen_keys;
+    for (size_t i = 0; i < nr; ++i) {
+      if (cache && (held[i] || std::find(seen_keys.begin(), seen_keys.end(), keys[i]) != seen_keys.end())) continue;
+      if (cache) seen_keys.push_back(keys[i]);
+      early = i;
+    }
+  }
+  std::thread early_edges;
+  JoinGuard join_early{early_edges};
+  std::vector<std::pair<uint64_t, std::shared_ptr<Mesh>>> built_now;  // meshes built in this frame, by key
+  std::shared_ptr<Mesh> early_mesh;  // inserted once its edges are done
   for (size_t i = 0; i < nr; ++i) {
+    EdgeWork* helper = i == early ? &sc.edge_work[1] : nullptr;
+    std::thread* thread = i == early ? &early_edges : nullptr;
     if (cache) {
       if (!held[i]) {
         // The same data twice in this frame: the second finds the first.
-        held[i] = cache->find(keys[i]);
+        for (const auto& [k, m] : built_now)
+          if (k == keys[i]) held[i] = m;
         if (!held[i]) {
-          Mesh m;
-          buildObjectMesh(s, ranges[i], options, m);
-          held[i] = cache->insert(keys[i], std::move(m));
+          auto m = std::make_shared<Mesh>();
+          buildObjectMesh(s, ranges[i], options, *m, helper, thread);
+          built_now.push_back({keys[i], m});
+          if (i == early && early_edges.joinable()) early_mesh = m;
+          else cache->insert(keys[i], m);
+          held[i] = m;
         } else {
           hit[i] = 1;
         }
@@ -316,9 +338,10 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
     } else {
       if (!sc.meshes[i]) sc.meshes[i] = std::make_unique<Mesh>();
       mesh[i] = sc.meshes[i].get();
-      buildObjectMesh(s, ranges[i], options, *mesh[i]);
+      buildObjectMesh(s, ranges[i], options, *mesh[i], helper, thread);
     }
   }
+  const bool early_running = early_edges.joinable();
   uint64_t hits = 0;
   for (size_t i = 0; i < nr; ++i) hits += hit[i];
   timer.done("object_meshes");
@@ -472,7 +495,7 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
   size_t missing_triangles = 0;
   if (want_edges)
     for (size_t i = 0; i < nr; ++i)
-      if (re[i].one_to_one && !mesh[i]->has_edges) {
+      if (re[i].one_to_one && !mesh[i]->has_edges && !(early_running && i == early)) {
         missing_edges.push_back(uint32_t(i));
         missing_triangles += mesh[i]->triangles.size();
       }
@@ -481,13 +504,13 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
   };
   std::thread edge_thread;
   JoinGuard join_edges{edge_thread};
-  if (missing_triangles >= 100000 && std::thread::hardware_concurrency() > 1) {
+  if (missing_triangles >= 100000 && !early_running && std::thread::hardware_concurrency() > 1) {
     try {
       edge_thread = std::thread(buildMissingEdges, std::ref(sc.edge_work[1]));
     } catch (...) {  // no thread to be had: built below
     }
   }
-  const bool edges_threaded = edge_thread.joinable();
+  const bool edges_threaded = edge_thread.joinable() || early_running;
 
   // What the frame's topology will be, to see whether f already has it
   // (it cannot when edges are still being built).
@@ -499,7 +522,7 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
     want_segments += m.segments.size();
     want_points += m.points.size();
   }
-  bool keep_topology = ours && all_one_to_one && missing_edges.empty() && w.layout_signature != 0 &&
+  bool keep_topology = ours && all_one_to_one && missing_edges.empty() && !early_running && w.layout_signature != 0 &&
                        w.layout_signature == layout_sig && f.vertices.size() == want_vertices &&
                        f.triangles.size() == want_triangles && f.segments.size() == want_segments &&
                        f.points.size() == want_points && f.locations.size() == nall;
@@ -833,8 +856,14 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
 
   if (edge_thread.joinable()) edge_thread.join();
   else buildMissingEdges(sc.edge_work[0]);
-  if (cache)
+  if (early_running) {
+    early_edges.join();
+    mesh[early]->has_edges = true;
+  }
+  if (cache) {
     for (uint32_t i : missing_edges) cache->refresh(keys[i]);
+    if (early_mesh) cache->insert(keys[early], early_mesh);
+  }
   if (want_edges && !keep_topology) {
     assembleEdges(f, w, sc, ranges, mesh, re, loc_base, tri_base, seg_base, nloc, all_one_to_one, !cache);
     timer.done("edges");

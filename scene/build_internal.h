@@ -118,6 +118,7 @@ struct EdgeWork {
   std::vector<Local> local;
   std::vector<uint32_t> slot;
   std::vector<U2> segments;
+  std::vector<U3> triangles;
 };
 // Locations must be < location_count; fewer than 2^28 triangles and 2^30 segments.
 void buildEdges(const U3* triangles, size_t triangle_count, const U2* segments, size_t segment_count,
@@ -172,8 +173,13 @@ uint64_t objectFingerprint(const Stream& s, const ObjectRange& o);
 // halves on two threads; the same value either way).
 uint64_t objectContentKey(const Stream& s, const ObjectRange& o);
 
-// Builds the object-space mesh (locations, vertices, primitives; not edges).
-void buildObjectMesh(const Stream& s, const ObjectRange& o, const BuildOptions& opt, FrameCache::Mesh& m);
+// Builds the object-space mesh (locations, vertices, primitives). Given a
+// helper's edge work and a thread, a large mesh's edges are built on that
+// thread from when its locations are known: the caller joins it, then sets
+// has_edges. (location_of, in the calling thread's scratch, must not change
+// until then: the caller builds no other mesh meanwhile.)
+void buildObjectMesh(const Stream& s, const ObjectRange& o, const BuildOptions& opt, FrameCache::Mesh& m,
+                     EdgeWork* helper = nullptr, std::thread* edges = nullptr);
 
 // Joins a thread when it goes out of scope.
 struct JoinGuard {

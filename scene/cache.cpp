@@ -41,7 +41,10 @@ void evict(Map& map, List& lru, size_t& bytes, size_t max_bytes) {
 
 // Evicted meshes stay alive while a frame being built holds them.
 std::shared_ptr<const FrameCache::Mesh> FrameCache::insert(uint64_t key, Mesh&& mesh) {
-  auto m = std::make_shared<Mesh>(std::move(mesh));
+  return insert(key, std::make_shared<Mesh>(std::move(mesh)));
+}
+
+std::shared_ptr<const FrameCache::Mesh> FrameCache::insert(uint64_t key, std::shared_ptr<Mesh> m) {
   const size_t b = m->bytes();
   if (auto it = map_.find(key); it != map_.end()) {
     bytes_ -= it->second.second->bytes();

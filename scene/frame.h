@@ -203,6 +203,7 @@ class FrameCache {
   // Internal: used by buildFrame.
   std::shared_ptr<const Mesh> find(uint64_t key);
   std::shared_ptr<const Mesh> insert(uint64_t key, Mesh&& mesh);
+  std::shared_ptr<const Mesh> insert(uint64_t key, std::shared_ptr<Mesh> mesh);
   // Internal: recounts the bytes of an entry buildFrame added to (then
   // drops others, least recently used first, while over the budget).
   void refresh(uint64_t key);

@@ -258,7 +258,8 @@ uint64_t objectContentKey(const Stream& s, const ObjectRange& o) {
   return h;
 }
 
-void buildObjectMesh(const Stream& s, const ObjectRange& o, const BuildOptions& opt, FrameCache::Mesh& m) {
+void buildObjectMesh(const Stream& s, const ObjectRange& o, const BuildOptions& opt, FrameCache::Mesh& m,
+                     EdgeWork* helper, std::thread* edges) {
   m.clear();
   ObjectScratch& sc = objectScratch();
   size_t nverts = 0;
@@ -388,6 +389,44 @@ void buildObjectMesh(const Stream& s, const ObjectRange& o, const BuildOptions& 
       }
     }
   }
+  // With the locations known, the edges can be built on a second thread
+  // while this one goes on with the vertices and primitives (and the caller
+  // with the rest of its frame). The triangles' locations are the
+  // vertices' (dropping those with a vertex that is not finite, as below).
+  if (helper && edges && nverts >= 150000 && std::thread::hardware_concurrency() > 1) {
+    const uint32_t nloc = uint32_t(m.positions.size());
+    auto work = [&s, o, &m, helper, nloc, &location_of] {
+      std::vector<U3>& tri = helper->triangles;
+      std::vector<U2>& seg = helper->segments;
+      tri.clear();
+      seg.clear();
+      size_t base = 0;
+      for (uint32_t b = 0; b < o.batch_count; ++b) {
+        const Batch& bt = s.batches[o.first_batch + b];
+        const uint32_t* idx = s.batchIndices(bt);
+        const uint32_t* lo = location_of.data() + base;
+        if (bt.primitive == Primitive::Triangles) {
+          tri.reserve(tri.size() + bt.index_count / 3);
+          for (uint32_t i = 0; i + 2 < bt.index_count; i += 3) {
+            const U3 t = {lo[idx[i]], lo[idx[i + 1]], lo[idx[i + 2]]};
+            if (t[0] != kNone && t[1] != kNone && t[2] != kNone) tri.push_back(t);
+          }
+        } else if (bt.primitive == Primitive::Lines) {
+          for (uint32_t i = 0; i + 1 < bt.index_count; i += 2) {
+            const U2 g = {lo[idx[i]], lo[idx[i + 1]]};
+            if (g[0] != kNone && g[1] != kNone) seg.push_back(g);
+          }
+        }
+        base += bt.vertex_count;
+      }
+      buildEdges(tri.data(), tri.size(), seg.data(), seg.size(), nloc, m.topology, *helper);
+    };
+    try {
+      *edges = std::thread(work);
+    } catch (...) {  // no thread: the caller builds them
+    }
+  }
+
   m.separation = m.positions.size() < 2 ? std::numeric_limits<double>::infinity()
                                         : (tol > 0 ? sc.welder.nearestMiss() : 0.0);
   for (int k = 0; k < 3; ++k)

@@ -13,8 +13,10 @@
 // invariant checker (tests/unit/frame_testing.h: indices in range, faces and
 // edges agreeing, counts adding up, nothing NaN or Inf) accept; building it
 // again through a FrameCache must give the same frame; clipScreenSegment
-// must give finite window coordinates. Anything else aborts, so the fuzzer
-// and the corpus replay report it.
+// must give finite window coordinates; turning the builder's shortcuts off
+// must give the same frame, and so must building it again and again into
+// one Frame through one cache while its view turns. Anything else aborts,
+// so the fuzzer and the corpus replay report it.
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -23,6 +25,7 @@
 #include <limits>
 #include <string>
 
+#include "scene/build_hooks.h"
 #include "scene/frame.h"
 #include "scene/stream.h"
 #include "tests/unit/frame_testing.h"
@@ -216,6 +219,30 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     buildFrame(in.stream, in.options, c, &cache);
     const std::string diff = t::diffFrames(f, c);
     if (!diff.empty()) fail(round ? "a cached rebuild differs" : "a build through a cache differs", diff);
+  }
+
+  // Without the shortcuts (every object welded in eye space): the same
+  // frame, array for array.
+  restyle::scene::setBuildShortcuts(false);
+  Frame full;
+  buildFrame(in.stream, in.options, full);
+  restyle::scene::setBuildShortcuts(true);
+  if (const std::string diff = t::diffFrames(full, f); !diff.empty()) fail("the shortcuts change the frame", diff);
+
+  // One Frame built again and again through one cache, as a frame loop
+  // does: unchanged, with the view turned (only matrices changed), and
+  // back; each equal to a fresh build.
+  Stream turned = in.stream;
+  for (Transform& x : turned.transforms) x.modelview = t::rotate(17, 0.2, 1, 0.1) * x.modelview;
+  Frame loop;
+  FrameCache loop_cache(size_t(1) << 16);
+  const Stream* sequence[4] = {&in.stream, &in.stream, &turned, &in.stream};
+  for (int k = 0; k < 4; ++k) {
+    buildFrame(*sequence[k], in.options, loop, &loop_cache);
+    Frame fresh;
+    buildFrame(*sequence[k], in.options, fresh);
+    if (const std::string diff = t::diffFrames(fresh, loop); !diff.empty())
+      fail("a frame built again into the same Frame differs", diff);
   }
   return 0;
 }

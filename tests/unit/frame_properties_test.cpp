@@ -748,5 +748,31 @@ TEST(FrameShortcuts, AnUnchangedFrameIsKept) {
   EXPECT_EQ(diffFrames(fullWeld(turned, options()), f), "");
 }
 
+// Objects large enough for the second thread (edges built while the rest of
+// the frame is assembled), drawn once and twice, through a cache and not.
+TEST(FrameShortcuts, LargeObjectsAgree) {
+  const Mesh big = soup(torus(220, 120));  // 158,400 corners
+  ASSERT_GE(big.positions.size(), 150000u);
+  StreamBuilder once, twice;
+  once.addTriangles(big, translate(0, 0, -6) * rotate(35, 1, 0.4, 0), {SourceKind::DisplayList, 1, 1});
+  once.addTriangles(cube(), translate(3, 0, -7), {SourceKind::DisplayList, 2, 1});
+  twice.addTriangles(big, translate(-1.5, 0, -7) * rotate(35, 1, 0.4, 0), {SourceKind::DisplayList, 1, 1});
+  twice.addTriangles(big, translate(1.5, 0, -7) * rotate(-35, 1, 0.4, 0), {SourceKind::DisplayList, 1, 1});
+  for (const Stream* s : {&once.stream, &twice.stream}) {
+    SCOPED_TRACE(s == &once.stream ? "drawn once" : "drawn twice, overlapping");
+    const BuildOptions o = options(kNeedEdges | kNeedSilhouettes | kNeedCreases | kNeedObjects);
+    const Frame reference = fullWeld(*s, o);
+    EXPECT_EQ(diffFrames(reference, built(*s, o)), "");
+    FrameCache cache;
+    Frame f;
+    for (int round = 0; round < 3; ++round) {
+      Stream turned = *s;
+      for (Transform& t : turned.transforms) t.modelview = rotate(round * 3.0, 0, 1, 0) * t.modelview;
+      buildFrame(turned, o, f, &cache);
+      EXPECT_EQ(diffFrames(fullWeld(turned, o), f), "") << "round " << round;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace restyle::scene
