@@ -211,7 +211,8 @@ struct FrameWork {
   std::vector<U3> triangle_locations;   // per triangle
   std::vector<uint8_t> same_direction;  // per edge
   std::vector<D3> face_normals;         // per triangle, double precision
-  std::vector<int8_t> facing;           // per triangle: +1 towards the eye, -1 away, 0 edge-on
+  std::vector<int8_t> facing;           // per triangle: +1 towards the eye, -1 away, 0 edge-on (or not
+                                        // computed), kNoNormal: degenerate or zero-area
   std::vector<uint32_t> vertex_index;   // per vertex: its vertex in its batch (for attributes)
 };
 
@@ -252,6 +253,8 @@ void parallelHalves(size_t n, size_t grain, F&& fn) {
   fn(size_t(0), mid);
   t.join();
 }
+
+constexpr int8_t kNoNormal = 2;
 
 // The view-dependent steps (view.cpp), over the whole frame; they read the
 // ranges, triangle spans, eye positions and triangle locations of the work.

@@ -12,7 +12,7 @@ void computeFaceNormals(Frame& f, FrameWork& w, const Stream& s, bool want_facin
   const size_t nt = f.triangles.size();
   f.face_normals.resize(nt);
   w.face_normals.resize(nt);
-  if (want_facing) w.facing.resize(nt);
+  w.facing.resize(nt);
   for (size_t r = 0; r < w.ranges.size(); ++r) {
     const uint32_t first = w.range_tri_base[r], last = w.range_tri_base[r + 1];
     // Facing: dot of the normal with the direction to the eye (perspective:
@@ -23,11 +23,12 @@ void computeFaceNormals(Frame& f, FrameWork& w, const Stream& s, bool want_facin
         Triangle& tr = f.triangles[t];
         // The view-dependent bits are set here from scratch (a kept
         // topology still has last frame's).
-        tr.flags &= ~uint32_t(kTriangleZeroArea | kTriangleFront);
-        if (want_facing) w.facing[t] = 0;
-        if (tr.flags & kTriangleDegenerate) {
+        uint32_t flags = tr.flags & ~uint32_t(kTriangleZeroArea | kTriangleFront);
+        if (flags & kTriangleDegenerate) {
           f.face_normals[t] = {0, 0, 0};
           w.face_normals[t] = {0, 0, 0};
+          w.facing[t] = kNoNormal;
+          tr.flags = flags;
           continue;
         }
         const U3& l = w.triangle_locations[t];
@@ -39,18 +40,22 @@ void computeFaceNormals(Frame& f, FrameWork& w, const Stream& s, bool want_facin
         if (!(len > 0) || !std::isfinite(len)) {
           w.face_normals[t] = {0, 0, 0};
           f.face_normals[t] = {0, 0, 0};
-          tr.flags |= kTriangleZeroArea;
+          w.facing[t] = kNoNormal;
+          tr.flags = flags | kTriangleZeroArea;
           continue;
         }
         const double inv = 1 / len;
         const D3 n = {x[0] * inv, x[1] * inv, x[2] * inv};
         w.face_normals[t] = n;
         f.face_normals[t] = toFloat(n);
-        if (!want_facing) continue;
-        const double d = ortho ? n[2] : -dot(n, a);
-        const int8_t facing = d > 0 ? 1 : (d < 0 ? -1 : 0);
+        int8_t facing = 0;
+        if (want_facing) {
+          const double d = ortho ? n[2] : -dot(n, a);
+          facing = d > 0 ? 1 : (d < 0 ? -1 : 0);
+          if (facing > 0) flags |= kTriangleFront;
+        }
         w.facing[t] = facing;
-        if (facing > 0) tr.flags |= kTriangleFront;
+        tr.flags = flags;
       }
     });
   }
@@ -73,29 +78,35 @@ void computeEdgeFlags(Frame& f, FrameWork& w, bool want_sil, bool want_crease, d
       // Only an edge with exactly two faces has a well-defined pair of
       // neighbours; non-manifold edges (coincident or fin faces) stay unflagged.
       if (e.face_count != 2) continue;
-      e.flags &= ~uint32_t(kEdgeSilhouette | kEdgeCrease);  // set here from scratch
+      uint32_t flags = e.flags & ~uint32_t(kEdgeSilhouette | kEdgeCrease);  // set here from scratch
       const uint32_t f0 = f.edge_faces[e.first_face], f1 = f.edge_faces[e.first_face + 1];
-      // Consistent windings traverse a shared edge in opposite directions.
-      const double flip = w.same_direction[i] ? -1.0 : 1.0;
-      if (want_sil) {
-        const int8_t a = w.facing[f0], c = w.facing[f1];
-        if (a != 0 && c != 0 && a != (flip < 0 ? -c : c)) e.flags |= kEdgeSilhouette;
+      const int8_t a = w.facing[f0], c = w.facing[f1];
+      if (a == kNoNormal || c == kNoNormal) {  // a face without a normal: neither
+        e.flags = flags;
+        continue;
+      }
+      // Consistent windings traverse a shared edge in opposite directions:
+      // faces that run it the same way have one winding flipped.
+      const bool same = w.same_direction[i];
+      if (want_sil && a != 0 && c != 0 && ((a != c) != same)) {
+        flags |= kEdgeSilhouette;
+        ++sil;
       }
       if (want_crease) {
         const D3& n0 = w.face_normals[f0];
         const D3& n1 = w.face_normals[f1];
-        if ((n0[0] || n0[1] || n0[2]) && (n1[0] || n1[1] || n1[2])) {
-          const D3 m = {flip * n1[0], flip * n1[1], flip * n1[2]};
-          const double c = dot(n0, m);
-          bool above;
-          if (c < cos_crease - kHair) above = true;
-          else if (c > cos_crease + kHair) above = false;
-          else above = std::atan2(length(cross(n0, m)), c) > crease;
-          if (above) e.flags |= kEdgeCrease;
+        const D3 m = same ? D3{-n1[0], -n1[1], -n1[2]} : n1;
+        const double d = dot(n0, m);
+        bool above;
+        if (d < cos_crease - kHair) above = true;
+        else if (d > cos_crease + kHair) above = false;
+        else above = std::atan2(length(cross(n0, m)), d) > crease;
+        if (above) {
+          flags |= kEdgeCrease;
+          ++cre;
         }
       }
-      sil += (e.flags & kEdgeSilhouette) != 0;
-      cre += (e.flags & kEdgeCrease) != 0;
+      e.flags = flags;
     }
     counts[b == 0][0] = sil;
     counts[b == 0][1] = cre;
