@@ -277,7 +277,16 @@ void buildObjectMesh(const Stream& s, const ObjectRange& o, const BuildOptions& 
   double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   for (uint32_t b = 0; b < o.batch_count; ++b) {
     const Batch& bt = s.batches[o.first_batch + b];
-    boundsOf(s.vertices(bt), bt.vertex_count, layoutOf(bt.attribs).stride, lo, hi);
+    const uint32_t stride = layoutOf(bt.attribs).stride;
+    double part[2][6];  // (min and max commute: the same bounds however split)
+    for (auto& p : part)
+      for (int k = 0; k < 3; ++k) p[k] = INFINITY, p[3 + k] = -INFINITY;
+    parallelHalves(bt.vertex_count, 400000, [&](size_t begin, size_t end) {
+      double* p = part[begin == 0 ? 0 : 1];
+      boundsOf(s.vertices(bt) + begin * stride, uint32_t(end - begin), stride, p, p + 3);
+    });
+    for (const auto& p : part)
+      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[3 + k]);
   }
 
   // Locations: each vertex welds to the earliest location within the
