@@ -547,15 +547,18 @@ view-NNNN.png after every successful reload, one line per image on stdout
 TOML, bad GLSL, a missing file, a param out of range) prints its
 "file:line: message" once on stderr and the last good style stays; fixing
 it reloads. Runs until SIGINT/SIGTERM (exit 0) or --exit-after N images.
-This build has only the headless form (--out).)");
+Without --out: a window of its own on $DISPLAY, redrawn after every reload,
+resize and mouse drag (the camera turns around the scene), a red banner
+with the error while the style is broken; Esc, q or closing it ends.)");
   restyle::cli::ViewOptions vo;
   view->add_option("file", vo.input, "FILE.rsf")->required();
   view->add_option("--style", vo.style, "A built-in style (restyle styles) or a style file (default passthrough)");
   view->add_option("--frame", vo.frame, "Which frame of the file (from 0)");
-  view->add_option("--out", vo.out, "Directory for view-NNNN.png (required in this build)");
+  view->add_option("--out", vo.out, "Directory for view-NNNN.png (default: a window)");
   view->add_option("--exit-after", vo.exit_after, "End after N images (0: until interrupted)");
   view->add_option("--size", vo.size, "Image size WxH (default: the program's window)");
-  view->add_option("--orbit", vo.orbit_degrees, "Turn the camera by DEG degrees around the scene's centre per image");
+  view->add_option("--orbit", vo.orbit_degrees,
+                   "Turn the camera around the scene's centre by DEG degrees per image (--out) or per second (window)");
   view->add_option("--msaa", vo.msaa, "Samples per pixel: 1 or 4")->check(CLI::IsMember({1, 4}));
   view->add_option("--device", vo.device, "Vulkan device: index or part of its name (default lavapipe)");
 

@@ -45,9 +45,11 @@ add_dependencies(restyle_styles_e2e_tests restyle restyle_layer restyle-demo app
 # Hot reload (view_e2e_test.cpp): `restyle view --out` on a copied toon
 # style while its file, fragment shader and an include are edited, broken
 # (GLSL, TOML, range, missing include: file:line once) and fixed; --orbit,
-# --exit-after; `restyle run --present headless --watch` on the looping demo.
+# --exit-after; the window form under Xvfb (XGetImage, XTest drag and key);
+# `restyle run --present headless --watch` on the looping demo.
 add_executable(restyle_view_e2e_tests view_e2e_test.cpp process.cpp ${CMAKE_SOURCE_DIR}/tests/vk/image_compare.cpp)
-target_link_libraries(restyle_view_e2e_tests PRIVATE restyle_vk GTest::gtest_main)
+find_package(X11 REQUIRED)
+target_link_libraries(restyle_view_e2e_tests PRIVATE restyle_vk X11::X11 X11::Xtst GTest::gtest_main)
 if(TARGET restyle_warnings)
   target_link_libraries(restyle_view_e2e_tests PRIVATE restyle_warnings)
 endif()

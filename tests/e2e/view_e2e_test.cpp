@@ -10,6 +10,10 @@
 //     running; each fix gives an image equal to the look before the break;
 //     SIGINT ends it with status 0;
 //   - `view` without --out, and --exit-after;
+//   - the window form under a private Xvfb (read back with XGetImage): the
+//     window shows what `restyle render` draws, an edit shows, a broken edit
+//     puts a red banner over the last good image and the fix takes it away,
+//     a mouse drag (XTest) turns the camera, q ends it with status 0;
 //   - `restyle run --present headless --watch` on the demo program looping
 //     (OSMesa): an edit of the style's background shows in the frames that
 //     follow, a broken edit is logged once while the frames keep coming in the
@@ -35,6 +39,12 @@
 #include "tests/e2e/process.h"
 #include "tests/vk/image_compare.h"
 #include "vk/restyler.h"
+
+// Xlib last: its macros (None, Status, ...) would break the headers above.
+#include <X11/Xlib.h>
+#include <X11/Xutil.h>
+#include <X11/extensions/XTest.h>
+#include <X11/keysym.h>
 
 #ifndef RESTYLE_BIN_DIR
 #error "RESTYLE_BIN_DIR must be defined (the build's bin directory)"
@@ -380,10 +390,11 @@ TEST_F(ViewE2E, EditsReloadBrokenEditsReportOnceAndFixesRecover) {
   EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << "status " << st << "\n" << view.both();
 }
 
-TEST_F(ViewE2E, ExitAfterAndTheNeedForOut) {
+TEST_F(ViewE2E, ExitAfterAndNoDisplay) {
+  // No --out and no DISPLAY (the children never inherit it): a reason, exit 2.
   const ProcResult no_out = run({binPath("restyle"), "view", scene("demo.rsf"), "--style", "toon"}, testEnvironment(), 30);
   EXPECT_EQ(no_out.exit_code, 2) << no_out.describe();
-  EXPECT_NE(no_out.err.find("--out"), std::string::npos) << no_out.err;
+  EXPECT_NE(no_out.err.find("--out DIR"), std::string::npos) << no_out.err;
 
   const ProcResult once = run({binPath("restyle"), "view", scene("gears.rsf"), "--style", "toon", "--out", out_dir_,
                                "--exit-after", "1", "--size", "96x96"},
@@ -409,6 +420,141 @@ TEST_F(ViewE2E, OrbitTurnsTheCameraPerImage) {
   ASSERT_TRUE(awaitImage(view, 1, b));
   EXPECT_GT(testing::compareImages(a, b, 8).differing, 1000u) << "the camera moved";
   ASSERT_TRUE(waitFor([&] { return !view.alive(); })) << "--exit-after 2 did not end it";
+}
+
+// ================================================================ the window form under Xvfb
+
+class ViewWindowE2E : public ViewE2E {
+ protected:
+  static void SetUpTestSuite() {
+    server_ = std::make_unique<Xvfb>();
+    if (findInPath("Xvfb").empty()) {
+      skip_ = "Xvfb is not installed";
+      return;
+    }
+    std::string error;
+    if (!server_->start(error)) failure_ = "cannot start Xvfb: " + error;
+  }
+  static void TearDownTestSuite() { server_.reset(); }
+  void SetUp() override {
+    ViewE2E::SetUp();
+    if (!skip_.empty()) GTEST_SKIP() << skip_;
+    ASSERT_TRUE(failure_.empty()) << failure_;
+    dpy_ = XOpenDisplay(server_->display().c_str());
+    ASSERT_NE(dpy_, nullptr) << "cannot open " << server_->display();
+  }
+  void TearDown() override {
+    if (dpy_) XCloseDisplay(dpy_);
+    ViewE2E::TearDown();
+  }
+  std::vector<EnvVar> env() const {
+    std::vector<EnvVar> e = testEnvironment();
+    e.push_back({"DISPLAY", server_->display()});
+    return e;
+  }
+  // The screen's top-left w x h pixels (where the unmanaged window sits).
+  vk::Pixels screen(uint32_t w, uint32_t h) {
+    vk::Pixels px;
+    XImage* img = XGetImage(dpy_, DefaultRootWindow(dpy_), 0, 0, w, h, AllPlanes, ZPixmap);
+    if (!img) return px;
+    px.width = w;
+    px.height = h;
+    px.rgba.resize(size_t(w) * h * 4);
+    for (uint32_t y = 0; y < h; ++y)
+      for (uint32_t x = 0; x < w; ++x) {
+        const unsigned long v = XGetPixel(img, int(x), int(y));
+        uint8_t* p = &px.rgba[(size_t(y) * w + x) * 4];
+        p[0] = uint8_t(v >> 16), p[1] = uint8_t(v >> 8), p[2] = uint8_t(v), p[3] = 255;
+      }
+    XDestroyImage(img);
+    return px;
+  }
+  // The rows from `from` down of both images.
+  static vk::Pixels rowsFrom(const vk::Pixels& p, uint32_t from) {
+    vk::Pixels out;
+    out.width = p.width;
+    out.height = p.height > from ? p.height - from : 0;
+    out.rgba.assign(p.rgba.begin() + long(size_t(from) * p.width * 4), p.rgba.end());
+    return out;
+  }
+  // Waits until the screen shows want (rows from `from`), at most a few
+  // pixels off by a little.
+  ::testing::AssertionResult awaitScreen(Background& view, const vk::Pixels& want, uint32_t from = 0) {
+    testing::ImageDifference d;
+    const bool ok = waitFor([&] {
+      d = testing::compareImages(rowsFrom(screen(want.width, want.height), from), rowsFrom(want, from), 2);
+      return (d.same_size && d.differing <= want.width * want.height / 1000) || !view.alive();
+    });
+    if (ok && view.alive()) return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << "the window does not show the image: " << d.differing
+                                         << " pixels differ\n" << view.both();
+  }
+  ::testing::AssertionResult renderRef(const std::string& png, vk::Pixels& px) {
+    const ProcResult r = run({binPath("restyle"), "render", scene("demo.rsf"), "--style", toml_, "--size", "320x240",
+                              "-o", png},
+                             testEnvironment(), 60);
+    if (!r.ok()) return ::testing::AssertionFailure() << "restyle render: " << r.describe() << "\n" << r.err;
+    if (!loadPng(png, px)) return ::testing::AssertionFailure() << png << " does not read";
+    return ::testing::AssertionSuccess();
+  }
+
+  Display* dpy_ = nullptr;
+  static std::unique_ptr<Xvfb> server_;
+  static std::string skip_, failure_;
+};
+std::unique_ptr<Xvfb> ViewWindowE2E::server_;
+std::string ViewWindowE2E::skip_, ViewWindowE2E::failure_;
+
+TEST_F(ViewWindowE2E, ShowsEditsBannersErrorsTurnsOnDragAndEndsOnQ) {
+  ASSERT_NO_FATAL_FAILURE(copyToon());
+  vk::Pixels ref, ref_blue;
+  ASSERT_TRUE(renderRef(tmp_.file("ref.png"), ref));
+  Background view({binPath("restyle"), "view", scene("demo.rsf"), "--style", toml_, "--size", "320x240"}, env(),
+                  tmp_.path());
+  ASSERT_TRUE(view.started());
+  ASSERT_TRUE(awaitScreen(view, ref));
+  EXPECT_NE(view.out().find("restyle: view toon in a window 320x240"), std::string::npos) << view.out();
+
+  // An edit.
+  const std::string toml0 = readText(toml_);
+  const std::string toml_blue =
+      replaced(toml0, "background = [1.0, 1.0, 1.0, 1.0]", "background = [0.1, 0.2, 0.9, 1.0]");
+  replaceByRename(toml_, toml_blue);
+  ASSERT_TRUE(renderRef(tmp_.file("ref-blue.png"), ref_blue));
+  ASSERT_TRUE(awaitScreen(view, ref_blue));
+
+  // A broken edit: the error once, a red banner over the last good image.
+  writeText(toml_, toml_blue + "no_such_key = 1\n");
+  const std::string prefix = fs::absolute(toml_).string() + ":" + std::to_string(lineOf(toml_blue + "no_such_key", "no_such_key")) + ":";
+  ASSERT_TRUE(waitFor([&] { return linesStartingWith(view.err(), prefix) == 1 || !view.alive(); })) << view.both();
+  EXPECT_TRUE(waitFor([&] {
+    const auto p = pixelAt(screen(320, 240), 300, 2);
+    return p[0] > 150 && p[1] < 60 && p[2] < 60;
+  })) << "no red banner";
+  EXPECT_TRUE(awaitScreen(view, ref_blue, 40)) << "below the banner: the last good image";
+
+  // The fix takes the banner away.
+  writeText(toml_, toml_blue);
+  ASSERT_TRUE(awaitScreen(view, ref_blue));
+  EXPECT_EQ(linesStartingWith(view.err(), prefix), 1u) << view.both();
+
+  // A drag turns the camera.
+  XTestFakeMotionEvent(dpy_, -1, 100, 120, 0);
+  XTestFakeButtonEvent(dpy_, 1, True, 0);
+  for (int x = 110; x <= 220; x += 10) XTestFakeMotionEvent(dpy_, -1, x, 120, 10);
+  XTestFakeButtonEvent(dpy_, 1, False, 0);
+  XFlush(dpy_);
+  EXPECT_TRUE(waitFor([&] { return testing::compareImages(screen(320, 240), ref_blue, 8).differing > 2000; }))
+      << "the drag did not turn the view";
+
+  // q ends it.
+  const KeyCode q = XKeysymToKeycode(dpy_, XK_q);
+  XTestFakeKeyEvent(dpy_, q, True, 0);
+  XTestFakeKeyEvent(dpy_, q, False, 0);
+  XFlush(dpy_);
+  ASSERT_TRUE(waitFor([&] { return !view.alive(); })) << "q did not end the view\n" << view.both();
+  const int st = view.stop(SIGKILL);
+  EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << "status " << st << "\n" << view.both();
 }
 
 // ================================================================ restyle run --watch
