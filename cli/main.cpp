@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/ctl.h"
 #include "cli/render.h"
 #include "scene/frame.h"
 #include "scene/info.h"
@@ -567,12 +568,17 @@ with the error while the style is broken; Esc, q or closing it ends.)");
   std::string style_path_of;
   styles_cmd->add_option("--path", style_path_of, "Print the file style NAME is loaded from");
 
+  restyle::cli::CtlOptions cto;
+  auto* ctl = restyle::cli::addCtlCommand(app, cto);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    const int rc = app.exit(e);
+    return rc != 0 && ctl->parsed() ? 2 : rc;  // ctl: 2 on a usage error
   }
   if (*run) return runProgram(rn, program);
+  if (*ctl) return restyle::cli::runCtl(cto);
   if (*capture) return runCapture(co, program);
   if (*info) {
     std::string error;

@@ -33,6 +33,7 @@ add_library(restyle_layer SHARED
   present.cpp
   inplace.cpp
   overlay.cpp
+  control.cpp
 )
 set_target_properties(restyle_layer PROPERTIES
   OUTPUT_NAME restyle

@@ -10,6 +10,7 @@
 #include <mutex>
 #include <optional>
 
+#include "intercept/control.h"
 #include "intercept/log.h"
 #include "scene/info.h"
 #include "scene/rsf.h"
@@ -125,6 +126,7 @@ bool start(Presenter& p, const PresentConfig& c) {
     return false;
   }
   p.style_path = c.style;
+  startControlServer();  // restyle ctl (control.h): its own thread, requests queued for the frame boundary
   if (c.watch) {  // hot reload: the watcher's thread loads and compiles, the next frame swaps in
     vk::WatchOptions wo;
     wo.path = styles::resolveStylePath(c.style);

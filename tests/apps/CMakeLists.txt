@@ -20,6 +20,7 @@ set(RESTYLE_OSMESA_APPS
   app_twocontexts
   app_procaddress
   app_badinput
+  app_fork_loop
 )
 foreach(app IN LISTS RESTYLE_OSMESA_APPS)
   add_executable(${app} ${app}.c)

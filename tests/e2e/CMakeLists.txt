@@ -100,3 +100,20 @@ target_compile_definitions(restyle_overlay_e2e_tests PRIVATE
   RESTYLE_E2E_CHILD_ENV="${RESTYLE_E2E_CHILD_ENV}")
 gtest_discover_tests(restyle_overlay_e2e_tests PROPERTIES TIMEOUT 60 ENVIRONMENT "${RESTYLE_TEST_ENV}")
 add_dependencies(restyle_overlay_e2e_tests restyle restyle_layer app_overlay app_immediate)
+
+# `restyle ctl` and the layer's control socket, end to end: glxgears under
+# Xvfb with `restyle run --present headless`, driven by `restyle ctl` and by
+# raw requests on its socket (style switch, params, bad style files,
+# malformed requests, socket modes, another user, capture, enable).
+add_executable(restyle_control_e2e_tests control_e2e_test.cpp process.cpp)
+target_link_libraries(restyle_control_e2e_tests PRIVATE restyle_scene restyle_vk nlohmann_json::nlohmann_json GTest::gtest_main)
+if(TARGET restyle_warnings)
+  target_link_libraries(restyle_control_e2e_tests PRIVATE restyle_warnings)
+endif()
+target_include_directories(restyle_control_e2e_tests PRIVATE ${CMAKE_SOURCE_DIR})
+target_compile_definitions(restyle_control_e2e_tests PRIVATE
+  RESTYLE_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  RESTYLE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  RESTYLE_E2E_CHILD_ENV="${RESTYLE_E2E_CHILD_ENV}")
+gtest_discover_tests(restyle_control_e2e_tests PROPERTIES TIMEOUT 60 ENVIRONMENT "${RESTYLE_TEST_ENV}")
+add_dependencies(restyle_control_e2e_tests restyle restyle_layer app_fork_loop)
