@@ -121,8 +121,13 @@ struct EdgeWork {
   std::vector<U3> triangles;
 };
 // Locations must be < location_count; fewer than 2^28 triangles and 2^30 segments.
+// counted: work.bucket already holds countEdges' counts for this input.
 void buildEdges(const U3* triangles, size_t triangle_count, const U2* segments, size_t segment_count,
-                size_t location_count, EdgeSet& out, EdgeWork& work);
+                size_t location_count, EdgeSet& out, EdgeWork& work, bool counted = false);
+// buildEdges' first pass: half-edges per smaller location, into work.bucket
+// (from its third entry).
+void countEdges(const U3* triangles, size_t triangle_count, const U2* segments, size_t segment_count,
+                size_t location_count, EdgeWork& work);
 
 struct ObjectRange {
   uint32_t first_batch, batch_count, transform;

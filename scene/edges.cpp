@@ -32,34 +32,35 @@ constexpr uint32_t kSegment = 0x40000000u;
 
 }  // namespace
 
-void buildEdges(const U3* tri, size_t nt, const U2* seg, size_t ns, size_t nl, EdgeSet& out, EdgeWork& w) {
-  // (triangle_edges, segment_edges and edge_faces keep their sizes: they
-  // are written over in full, without first being filled with defaults.)
-  out.edges.clear();
-  out.same_direction.clear();
-  out.boundary = out.nonmanifold = 0;
+void countEdges(const U3* tri, size_t nt, const U2* seg, size_t ns, size_t nl, EdgeWork& w) {
   std::vector<uint32_t>& bucket = w.bucket;
   bucket.assign(nl + 2, 0);
-  out.triangle_edges.resize(nt);
-  U3* tri_edge = out.triangle_edges.data();
   // Counts, shifted by two so that the scatter below leaves bucket[l + 1]
   // at the start of bucket l.
   uint32_t* count = bucket.data() + 2;
   for (size_t t = 0; t < nt; ++t) {
     const U3& l = tri[t];
-    if (l[0] == l[1] || l[1] == l[2] || l[0] == l[2]) {
-      tri_edge[t] = {kNone, kNone, kNone};
-      continue;
-    }
+    if (l[0] == l[1] || l[1] == l[2] || l[0] == l[2]) continue;
     count[std::min(l[0], l[1])]++;
     count[std::min(l[1], l[2])]++;
     count[std::min(l[2], l[0])]++;
   }
-  out.segment_edges.resize(ns);
-  for (size_t i = 0; i < ns; ++i) {
+  for (size_t i = 0; i < ns; ++i)
     if (seg[i][0] != seg[i][1]) count[std::min(seg[i][0], seg[i][1])]++;
-    else out.segment_edges[i] = kNone;
-  }
+}
+
+void buildEdges(const U3* tri, size_t nt, const U2* seg, size_t ns, size_t nl, EdgeSet& out, EdgeWork& w,
+                bool counted) {
+  // (triangle_edges, segment_edges and edge_faces keep their sizes: they
+  // are written over in full, without first being filled with defaults.)
+  out.edges.clear();
+  out.same_direction.clear();
+  out.boundary = out.nonmanifold = 0;
+  if (!counted) countEdges(tri, nt, seg, ns, nl, w);
+  std::vector<uint32_t>& bucket = w.bucket;
+  out.triangle_edges.resize(nt);
+  U3* tri_edge = out.triangle_edges.data();
+  out.segment_edges.resize(ns);
   for (size_t l = 1; l <= nl; ++l) bucket[l + 1] += bucket[l];
   std::vector<uint64_t>& half = w.half;
   half.resize(bucket[nl + 1]);
@@ -72,7 +73,10 @@ void buildEdges(const U3* tri, size_t nt, const U2* seg, size_t ns, size_t nl, E
     };
     for (size_t t = 0; t < nt; ++t) {
       const uint32_t a = tri[t][0], b = tri[t][1], c = tri[t][2];
-      if (a == b || b == c || a == c) continue;
+      if (a == b || b == c || a == c) {
+        tri_edge[t] = {kNone, kNone, kNone};
+        continue;
+      }
       const uint32_t r = uint32_t(t) << 2;
       put(a, b, r);
       put(b, c, r | 1);
@@ -80,7 +84,10 @@ void buildEdges(const U3* tri, size_t nt, const U2* seg, size_t ns, size_t nl, E
     }
     for (size_t i = 0; i < ns; ++i) {
       const uint32_t a = seg[i][0], b = seg[i][1];
-      if (a == b) continue;
+      if (a == b) {
+        out.segment_edges[i] = kNone;
+        continue;
+      }
       const uint32_t lo = a < b ? a : b, hi = a < b ? b : a;
       h[fill[lo]++] = uint64_t(hi) << 32 | ((kSegment | uint32_t(i)) << 1) | uint32_t(a > b);
     }

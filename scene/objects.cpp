@@ -409,6 +409,9 @@ void buildObjectMesh(const Stream& s, const ObjectRange& o, const BuildOptions& 
       std::vector<U2>& seg = helper->segments;
       tri.clear();
       seg.clear();
+      // The triangles, counted as they come (countEdges' pass, fused).
+      helper->bucket.assign(nloc + 2, 0);
+      uint32_t* count = helper->bucket.data() + 2;
       size_t base = 0;
       for (uint32_t b = 0; b < o.batch_count; ++b) {
         const Batch& bt = s.batches[o.first_batch + b];
@@ -418,17 +421,24 @@ void buildObjectMesh(const Stream& s, const ObjectRange& o, const BuildOptions& 
           tri.reserve(tri.size() + bt.index_count / 3);
           for (uint32_t i = 0; i + 2 < bt.index_count; i += 3) {
             const U3 t = {lo[idx[i]], lo[idx[i + 1]], lo[idx[i + 2]]};
-            if (t[0] != kNone && t[1] != kNone && t[2] != kNone) tri.push_back(t);
+            if (t[0] == kNone || t[1] == kNone || t[2] == kNone) continue;
+            tri.push_back(t);
+            if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
+            count[std::min(t[0], t[1])]++;
+            count[std::min(t[1], t[2])]++;
+            count[std::min(t[2], t[0])]++;
           }
         } else if (bt.primitive == Primitive::Lines) {
           for (uint32_t i = 0; i + 1 < bt.index_count; i += 2) {
             const U2 g = {lo[idx[i]], lo[idx[i + 1]]};
-            if (g[0] != kNone && g[1] != kNone) seg.push_back(g);
+            if (g[0] == kNone || g[1] == kNone) continue;
+            seg.push_back(g);
+            if (g[0] != g[1]) count[std::min(g[0], g[1])]++;
           }
         }
         base += bt.vertex_count;
       }
-      buildEdges(tri.data(), tri.size(), seg.data(), seg.size(), nloc, m.topology, *helper);
+      buildEdges(tri.data(), tri.size(), seg.data(), seg.size(), nloc, m.topology, *helper, true);
     };
     try {
       *edges = std::thread(work);
