@@ -118,7 +118,7 @@ void FrameCache::Mesh::clear() {
   vertex_location.clear();
   vertex_source.clear();
   vertex_attributes.clear();
-  triangles.clear();
+  // (triangles keeps its size: buildObjectMesh writes over it.)
   triangle_locations.clear();
   segments.clear();
   points.clear();
@@ -498,8 +498,15 @@ void buildObjectMesh(const Stream& s, const ObjectRange& o, const BuildOptions& 
   }
 
   // Primitives, in local vertices; degenerate: fewer than three distinct
-  // locations.
+  // locations. Plain triangles are written in place over last time's.
   {
+    size_t triangles = 0;
+    for (uint32_t b = 0; b < o.batch_count; ++b)
+      if (s.batches[o.first_batch + b].primitive == Primitive::Triangles)
+        triangles += s.batches[o.first_batch + b].index_count / 3;
+    if (plain) m.triangles.resize(triangles);
+    else m.triangles.clear();
+    size_t at = 0;  // plain triangles written
     size_t base = 0;
     for (uint32_t b = 0; b < o.batch_count; ++b) {
       const Batch& bt = s.batches[o.first_batch + b];
@@ -507,7 +514,18 @@ void buildObjectMesh(const Stream& s, const ObjectRange& o, const BuildOptions& 
       const uint32_t* lo_of = location_of.data() + base;
       const uint32_t* sv = stream_vertex.data() + base;
       auto lv = [&](uint32_t i) { return plain ? lo_of[idx[i]] : sv[idx[i]]; };
-      if (bt.primitive == Primitive::Triangles) {
+      if (bt.primitive == Primitive::Triangles && plain) {
+        // Vertices are locations: written in place, degenerate ones counted.
+        U3* out = m.triangles.data();
+        uint64_t degenerate = 0;
+        for (uint32_t i = 0; i + 2 < bt.index_count; i += 3) {
+          const U3 t = {lo_of[idx[i]], lo_of[idx[i + 1]], lo_of[idx[i + 2]]};
+          if (t[0] == kNone || t[1] == kNone || t[2] == kNone) { m.dropped++; continue; }
+          out[at++] = t;
+          degenerate += t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
+        }
+        m.degenerate += degenerate;
+      } else if (bt.primitive == Primitive::Triangles) {
         const uint32_t n = bt.index_count / 3;
         m.triangles.reserve(m.triangles.size() + n);
         for (uint32_t i = 0; i + 2 < bt.index_count; i += 3) {
@@ -529,14 +547,15 @@ void buildObjectMesh(const Stream& s, const ObjectRange& o, const BuildOptions& 
       }
       base += bt.vertex_count;
     }
+    if (plain) m.triangles.resize(at);
     if (!plain) {
       m.triangle_locations.resize(m.triangles.size());
-      for (size_t t = 0; t < m.triangles.size(); ++t)
-        for (int k = 0; k < 3; ++k) m.triangle_locations[t][k] = m.vertex_location[m.triangles[t][k]];
+      for (size_t t = 0; t < m.triangles.size(); ++t) {
+        U3& l = m.triangle_locations[t];
+        for (int k = 0; k < 3; ++k) l[k] = m.vertex_location[m.triangles[t][k]];
+        m.degenerate += l[0] == l[1] || l[1] == l[2] || l[0] == l[2];
+      }
     }
-    const U3* tl = m.triangleLocations();
-    for (size_t t = 0; t < m.triangles.size(); ++t)
-      m.degenerate += tl[t][0] == tl[t][1] || tl[t][1] == tl[t][2] || tl[t][0] == tl[t][2];
   }
 
 }
