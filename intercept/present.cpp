@@ -213,7 +213,9 @@ void publishStatus(const Presenter& p, const PresentConfig& c, const nlohmann::j
     s["style"] = p.restyler->style()->name;
     s["style_file"] = p.restyler->style()->file;
     nlohmann::json params = nlohmann::json::object();
-    for (const auto& prm : p.restyler->style()->params) params[prm.name] = prm.value;
+    const auto values = p.restyler->renderer().paramValues();
+    const auto& declared = p.restyler->style()->params;
+    for (size_t i = 0; i < declared.size() && i < values.size(); ++i) params[declared[i].name] = values[i];
     s["params"] = params;
   }
   std::lock_guard lock(shared().mutex);

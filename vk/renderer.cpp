@@ -160,6 +160,10 @@ bool Renderer::setParam(const std::string& name, const std::array<float, 4>& val
   return false;
 }
 
+std::vector<std::array<float, 4>> Renderer::paramValues() const {
+  return impl_->style ? impl_->style->params : std::vector<std::array<float, 4>>{};
+}
+
 std::array<uint32_t, 2> Renderer::windowSize(const scene::Stream& s) {
   int32_t w = 0, h = 0;
   for (const auto& t : s.transforms) {

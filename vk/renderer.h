@@ -55,6 +55,8 @@ class Renderer {
   // Sets a param of the active style (clamped to its range); false when the
   // style has no such param.
   bool setParam(const std::string& name, const std::array<float, 4>& value);
+  // The current values of the active style's params, in Style::params order.
+  std::vector<std::array<float, 4>> paramValues() const;
 
   // Draws one frame and reads it back into pixels.
   Status render(const scene::Stream& stream, const scene::Frame& frame, const scene::GpuBuffers& buffers,
