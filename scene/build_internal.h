@@ -259,6 +259,26 @@ void parallelHalves(size_t n, size_t grain, F&& fn) {
   t.join();
 }
 
+// Per range, from the eye-space pass.
+struct RangeEye {
+  double lo[3], hi[3];
+  double rounding;  // a bound on the rounding error of its eye-space coordinates
+  bool all_finite;  // every location finite and representable in eye space
+  bool affine;      // the modelview's last row is 0 0 0 1
+  uint32_t group;   // ranges of one projection and viewport share a group
+  bool one_to_one;  // welds with nothing: its locations map one to one
+};
+
+// Empties the frame but its step times, keeping the sizes of the arrays
+// the steps rewrite in full (assemble.cpp).
+void resetFrame(Frame& f, uint32_t needs);
+// The frame's edges from the ranges' meshes and the welded ranges' own
+// (assemble.cpp). may_take: a lone range's mesh may give up its arrays.
+void assembleEdges(Frame& f, FrameWork& w, Scratch& sc, const std::vector<ObjectRange>& ranges,
+                   const std::vector<FrameCache::Mesh*>& mesh, const std::vector<RangeEye>& re,
+                   const std::vector<uint32_t>& loc_base, const std::vector<uint32_t>& tri_base,
+                   const std::vector<uint32_t>& seg_base, size_t nloc, bool all_one_to_one, bool may_take);
+
 constexpr int8_t kNoNormal = 2;
 
 // The view-dependent steps (view.cpp), over the whole frame; they read the
