@@ -60,14 +60,17 @@ The layer (librestyle.so) can also be preloaded by hand; it reads:
                              on/off, F12 capture the next frame to $XDG_RUNTIME_DIR (or
                              the working directory)/restyle-capture-N.rsf. Without a
                              GLX window it logs why and passes the program through
-  RESTYLE_STYLE=FILE         headless: the style file (default passthrough)
+  RESTYLE_STYLE=FILE         the style file, for every mode but passthrough (default passthrough)
   RESTYLE_OUT=DIR            headless: where the images go (restyle-out)
-  RESTYLE_STATS=FILE         headless: one JSON line of statistics per image
-  RESTYLE_SIZE=WxH           headless: image size (default: the program's window)
-  RESTYLE_MSAA=1|4           headless: samples per pixel
-  RESTYLE_EVERY=K            headless: draw every K-th frame
-  RESTYLE_DEVICE=NAME|INDEX  headless: the Vulkan device (default lavapipe)
-  RESTYLE_VALIDATE=1         headless: Vulkan validation layers on
+  RESTYLE_STATS=FILE         one JSON line of statistics per image drawn
+  RESTYLE_SIZE=WxH           image size (default: the program's window)
+  RESTYLE_MSAA=1|4           samples per pixel
+  RESTYLE_EVERY=K            draw every K-th frame
+  RESTYLE_DEVICE=NAME|INDEX  the Vulkan device (default lavapipe)
+  RESTYLE_VALIDATE=1         Vulkan validation layers on
+  RESTYLE_FAULT=device|pipeline|render
+                             (tests) make that step fail: the presenter logs one line
+                             and the program's own image is passed through
   RESTYLE_WATCH=1            reload the style when its file, shaders or
                              includes change (run --watch); a broken edit logs its
                              file:line: message once and the last good style stays
@@ -447,16 +450,16 @@ int main(int argc, char** argv) {
                   "window kept over the program's showing the styled frame; F9/F10 next/previous style, F11 "
                   "on/off, F12 capture; the default when DISPLAY is set)")
       ->check(CLI::IsMember({"passthrough", "headless", "inplace", "overlay"}));
-  run->add_option("--style", rn.style, "headless: a built-in style (restyle styles) or a style file");
+  run->add_option("--style", rn.style, "A built-in style (restyle styles) or a style file (headless, inplace, overlay)");
   run->add_option("--out", rn.out, "headless: the directory for frame-NNNNN.png (default restyle-out)");
-  run->add_option("--frames", rn.frames, "headless: images to write, then the program is ended (0: until it exits)");
-  run->add_option("--every", rn.every, "headless: draw every K-th frame")->check(CLI::Range(1, 1000000));
-  run->add_option("--skip", rn.skip, "headless: frames to skip first");
-  run->add_option("--stats", rn.stats, "headless: one JSON line per image (the info fields plus render_ms)");
-  run->add_option("--size", rn.size, "headless: image size WxH (default: the program's window)");
-  run->add_option("--msaa", rn.msaa, "headless: samples per pixel, 1 or 4")->check(CLI::IsMember({1, 4}));
-  run->add_option("--device", rn.device, "headless: Vulkan device, index or part of its name (default lavapipe)");
-  run->add_flag("--validate", rn.validate, "headless: Vulkan validation layers on (messages are logged)");
+  run->add_option("--frames", rn.frames, "Frames to draw styled, then the program is ended (0: until it exits)");
+  run->add_option("--every", rn.every, "Draw every K-th frame")->check(CLI::Range(1, 1000000));
+  run->add_option("--skip", rn.skip, "Frames to skip first");
+  run->add_option("--stats", rn.stats, "One JSON line per frame drawn (the info fields plus render_ms)");
+  run->add_option("--size", rn.size, "Image size WxH (default: the program's window)");
+  run->add_option("--msaa", rn.msaa, "Samples per pixel, 1 or 4")->check(CLI::IsMember({1, 4}));
+  run->add_option("--device", rn.device, "Vulkan device, index or part of its name (default lavapipe)");
+  run->add_flag("--validate", rn.validate, "Vulkan validation layers on (messages are logged)");
   run->add_flag("--watch", rn.watch,
                 "hot reload: when the style file, its shaders or their includes change, reload it "
                 "at the next frame (a broken edit logs file:line: message once; the last good style stays)");
