@@ -218,7 +218,7 @@ TEST_F(InplaceE2E, OsmesaPassthroughStaysCloseToTheProgramsImage) {
   ASSERT_TRUE(same.same_size);
   EXPECT_LT(same.mean_abs, 0.5);
   EXPECT_LT(same.share_over_8, 0.005);
-  // ...and close to the program's own image. Measured on 2025-12-13
+  // ...and close to the program's own image. Measured on 2026-12-13
   // (lavapipe, LLVM 15.0.6, 320x240, frame 2): mean abs 5.08, PSNR 22.63 dB,
   // share over 8/255 0.0775; as in the headless passthrough fidelity check
   // (styles_e2e_test.cpp) nearly all of it is the grid's 1-pixel lines,
@@ -244,7 +244,7 @@ TEST_F(InplaceE2E, OsmesaSizeScalesTheImageOverTheBuffer) {
   ASSERT_EQ(b.width, 320u);
   ASSERT_EQ(b.height, 240u);
   // The half-size image doubled over the whole buffer: the same picture,
-  // coarser (not a quarter of it in a corner). Measured on 2025-12-13:
+  // coarser (not a quarter of it in a corner). Measured on 2026-12-13:
   // mean abs 5.84, PSNR 21.84 dB; bounds mean * 1.5, PSNR - 3 dB.
   const auto d = difference(b, a, "160x120 zoomed vs 320x240");
   EXPECT_LT(d.mean_abs, 8.8);

@@ -238,7 +238,7 @@ TEST_F(HeadlessE2E, ToonGlxgearsWritesFiveFramesWithOutlines) {
     std::printf("%s: %llu pixels, ink %llu, red %llu, green %llu, blue %llu, white %llu\n", name,
                 (unsigned long long)g.total, (unsigned long long)g.ink, (unsigned long long)g.red,
                 (unsigned long long)g.green, (unsigned long long)g.blue, (unsigned long long)g.white);
-    // Measured 2025-12-13 on lavapipe (LLVM 15), frames 0..4 of 90000
+    // Measured 2026-12-13 on lavapipe (LLVM 15), frames 0..4 of 90000
     // pixels: ink 4229..4339 (4.7 %), red 14754..14783 (16.4 %), green
     // 3364..3442 (3.8 %), blue 2591..2618 (2.9 %), white 61941..61990
     // (68.9 %). The bounds are about half of that, so that only missing
@@ -361,7 +361,7 @@ TEST_F(StylesE2E, PassthroughFidelity) {
   ASSERT_TRUE(loadPng(out + "/passthrough.png", p1));
   ASSERT_TRUE(loadPng(msaa4, p4));
 
-  // Measured on 2025-12-13 (lavapipe, LLVM 15.0.6, the demo at 640x480,
+  // Measured on 2026-12-13 (lavapipe, LLVM 15.0.6, the demo at 640x480,
   // its frame 2, `restyle demo` / `restyle render --msaa 4`):
   //   MSAA 1: mean abs 2.80, PSNR 25.21 dB, share over 8/255 0.0424
   //   MSAA 4: mean abs 3.00, PSNR 25.02 dB, share over 8/255 0.0484
