@@ -355,7 +355,7 @@ int runProgram(const RunOptions& o, const std::vector<std::string>& program) {
     const std::string style = restyle::styles::resolveStylePath(o.style);
     if (style.empty()) return fail("--style " + o.style + ": no such built-in style or file (restyle styles)");
     uint32_t w = 0, h = 0;
-    if (!o.size.empty() && !restyle::cli::parseSize(o.size, w, h)) return fail("--size " + o.size + ": expected WxH");
+    if (!o.size.empty() && !restyle::vk::parseImageSize(o.size, w, h)) return fail("--size " + o.size + ": expected WxH");
     std::error_code ec;
     l.env.push_back({"RESTYLE_STYLE", fs::absolute(style, ec).string()});
     l.env.push_back({"RESTYLE_OUT", fs::absolute(o.out, ec).string()});

@@ -14,38 +14,35 @@ namespace restyle::cli {
 
 namespace fs = std::filesystem;
 
-bool parseSize(const std::string& s, uint32_t& w, uint32_t& h) {
-  unsigned a = 0, b = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(s.c_str(), "%u%c%u%c", &a, &x, &b, &extra) != 3 || (x != 'x' && x != 'X')) return false;
-  if (a == 0 || b == 0 || a > 16384 || b > 16384) return false;
-  w = a;
-  h = b;
-  return true;
-}
-
-int runRender(const RenderOptions& o) {
-  std::vector<scene::Stream> frames;
+int loadFrameAndSettings(const std::string& input, uint64_t frame, const std::string& size, uint32_t msaa,
+                         std::vector<scene::Stream>& frames, vk::RenderSettings& settings) {
   std::string error;
-  if (!scene::loadCapture(o.input, frames, error)) {
+  if (!scene::loadCapture(input, frames, error)) {
     std::fprintf(stderr, "restyle: %s\n", error.c_str());
     return 2;
   }
   if (frames.empty()) {
-    std::fprintf(stderr, "restyle: %s holds no frames\n", o.input.c_str());
+    std::fprintf(stderr, "restyle: %s holds no frames\n", input.c_str());
     return 2;
   }
-  if (o.frame >= frames.size()) {
-    std::fprintf(stderr, "restyle: --frame %llu: %s holds frames 0..%zu\n", static_cast<unsigned long long>(o.frame),
-                 o.input.c_str(), frames.size() - 1);
+  if (frame >= frames.size()) {
+    std::fprintf(stderr, "restyle: --frame %llu: %s holds frames 0..%zu\n", static_cast<unsigned long long>(frame),
+                 input.c_str(), frames.size() - 1);
     return 2;
   }
+  if (!size.empty() && !vk::parseImageSize(size, settings.width, settings.height)) {
+    std::fprintf(stderr, "restyle: --size %s: expected WxH, each 1..16384\n", size.c_str());
+    return 2;
+  }
+  settings.msaa = msaa;
+  return 0;
+}
+
+int runRender(const RenderOptions& o) {
+  std::vector<scene::Stream> frames;
   vk::RenderSettings settings;
-  if (!o.size.empty() && !parseSize(o.size, settings.width, settings.height)) {
-    std::fprintf(stderr, "restyle: --size %s: expected WxH, each 1..16384\n", o.size.c_str());
-    return 2;
-  }
-  settings.msaa = o.msaa;
+  if (const int rc = loadFrameAndSettings(o.input, o.frame, o.size, o.msaa, frames, settings)) return rc;
+  std::string error;
   vk::RestylerOptions ro;
   ro.device.device = o.device;
   ro.device.validate = o.validate;

@@ -3,6 +3,10 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
+
+#include "scene/stream.h"
+#include "vk/renderer.h"
 
 namespace restyle::cli {
 
@@ -14,8 +18,11 @@ struct RenderOptions {
   double crease_degrees = 60.0;
 };
 
-// WxH, each 1..16384.
-bool parseSize(const std::string& s, uint32_t& width, uint32_t& height);
+// What render and view start from: the capture's frames (frame < their
+// count) and the image settings from --size and --msaa. Returns 0, or the
+// exit status after printing why.
+int loadFrameAndSettings(const std::string& input, uint64_t frame, const std::string& size, uint32_t msaa,
+                         std::vector<scene::Stream>& frames, vk::RenderSettings& settings);
 
 int runRender(const RenderOptions& options);
 int runDevices();

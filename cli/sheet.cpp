@@ -29,9 +29,10 @@ void resample(const vk::Pixels& src, uint32_t w, uint32_t h, vk::Pixels& out) {
   }
 }
 
-// Draws text with stb_easy_font (axis-aligned quads), scaled, in black.
-void drawText(vk::Pixels& img, int x, int y, const std::string& text, int scale) {
-  static char buffer[99999];
+}  // namespace
+
+void drawText(vk::Pixels& img, int x, int y, const std::string& text, int scale, uint8_t grey) {
+  static char buffer[270000];  // room for the quads of 400 characters
   const int quads = stb_easy_font_print(0, 0, const_cast<char*>(text.c_str()), nullptr, buffer, sizeof buffer);
   struct V {
     float x, y, z;
@@ -45,13 +46,11 @@ void drawText(vk::Pixels& img, int x, int y, const std::string& text, int scale)
     for (int yy = std::max(0, qy0); yy < std::min(int(img.height), qy1); ++yy)
       for (int xx = std::max(0, qx0); xx < std::min(int(img.width), qx1); ++xx) {
         uint8_t* px = &img.rgba[(size_t(yy) * img.width + xx) * 4];
-        px[0] = px[1] = px[2] = 20;
+        px[0] = px[1] = px[2] = grey;
         px[3] = 255;
       }
   }
 }
-
-}  // namespace
 
 bool writeContactSheet(const std::vector<std::pair<std::string, vk::Pixels>>& images, uint32_t columns, uint32_t tile_width,
                        const std::string& path, std::string& error) {
@@ -79,7 +78,7 @@ bool writeContactSheet(const std::vector<std::pair<std::string, vk::Pixels>>& im
         std::memcpy(&sheet.rgba[(size_t(cy + y) * sheet.width + cx) * 4], &tile.rgba[size_t(y) * tile.width * 4],
                     size_t(tile.width) * 4);
     }
-    drawText(sheet, int(cx), int(cy + tile_height + 6), label, 2);
+    drawText(sheet, int(cx), int(cy + tile_height + 6), label, 2, 20);
   }
   return vk::writePng(path, sheet, error);
 }

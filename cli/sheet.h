@@ -14,4 +14,8 @@ namespace restyle::cli {
 bool writeContactSheet(const std::vector<std::pair<std::string, vk::Pixels>>& images, uint32_t columns,
                        uint32_t tile_width, const std::string& path, std::string& error);
 
+// Draws one line of text (stb_easy_font, scaled) in the grey level given,
+// clipped to the image.
+void drawText(vk::Pixels& image, int x, int y, const std::string& text, int scale, uint8_t grey);
+
 }  // namespace restyle::cli

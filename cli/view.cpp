@@ -18,11 +18,11 @@
 #include <mutex>
 #include <optional>
 
-#include <stb/stb_easy_font.h>
 #include <vulkan/vulkan.h>
 #include <vulkan/vulkan_xcb.h>
 
 #include "cli/render.h"
+#include "cli/sheet.h"
 #include "scene/rsf.h"
 #include "styles/style.h"
 #include "vk/restyler.h"
@@ -272,23 +272,7 @@ void drawBanner(vk::Pixels& img, const std::string& error) {
     }
   std::string line = error.substr(0, error.find('\n'));
   if (line.size() > 400) line.resize(400);
-  static char buffer[200000];
-  const int quads = stb_easy_font_print(0, 0, line.data(), nullptr, buffer, sizeof buffer);
-  struct V {
-    float x, y, z;
-    unsigned char c[4];
-  };
-  const V* v = reinterpret_cast<const V*>(buffer);
-  for (int q = 0; q < quads; ++q) {
-    const V* p = v + 4 * q;
-    const int x0 = 4 + int(p[0].x) * scale, y0 = 3 + int(p[0].y) * scale;
-    const int x1 = 4 + int(p[2].x) * scale, y1 = 3 + int(p[2].y) * scale;
-    for (int y = std::max(0, y0); y < std::min(int(h), y1); ++y)
-      for (int x = std::max(0, x0); x < std::min(int(img.width), x1); ++x) {
-        uint8_t* px = &img.rgba[(size_t(y) * img.width + x) * 4];
-        px[0] = px[1] = px[2] = 255;
-      }
-  }
+  drawText(img, 4, 3, line, scale, 255);
 }
 
 struct Window {
@@ -473,26 +457,8 @@ int runWindow(Session& s, Window& win, vk::RenderSettings settings, bool fixed_s
 
 int runView(const ViewOptions& o) {
   std::vector<scene::Stream> frames;
-  std::string error;
-  if (!scene::loadCapture(o.input, frames, error)) {
-    std::fprintf(stderr, "restyle: %s\n", error.c_str());
-    return 2;
-  }
-  if (frames.empty()) {
-    std::fprintf(stderr, "restyle: %s holds no frames\n", o.input.c_str());
-    return 2;
-  }
-  if (o.frame >= frames.size()) {
-    std::fprintf(stderr, "restyle: --frame %llu: %s holds frames 0..%zu\n", static_cast<unsigned long long>(o.frame),
-                 o.input.c_str(), frames.size() - 1);
-    return 2;
-  }
   vk::RenderSettings settings;
-  if (!o.size.empty() && !parseSize(o.size, settings.width, settings.height)) {
-    std::fprintf(stderr, "restyle: --size %s: expected WxH, each 1..16384\n", o.size.c_str());
-    return 2;
-  }
-  settings.msaa = o.msaa;
+  if (const int rc = loadFrameAndSettings(o.input, o.frame, o.size, o.msaa, frames, settings)) return rc;
   const std::string style_path = styles::resolveStylePath(o.style);
   if (style_path.empty()) {
     std::fprintf(stderr, "restyle: --style %s: no such built-in style or file (restyle styles)\n", o.style.c_str());

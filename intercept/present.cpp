@@ -63,16 +63,6 @@ const char* env(const char* name) {
   return v && *v ? v : nullptr;
 }
 
-bool parseSize(const std::string& s, uint32_t& w, uint32_t& h) {
-  unsigned a = 0, b = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(s.c_str(), "%u%c%u%c", &a, &x, &b, &extra) != 3 || x != 'x' || !a || !b || a > 16384 || b > 16384)
-    return false;
-  w = a;
-  h = b;
-  return true;
-}
-
 const char* modeName(PresentMode m) {
   switch (m) {
     case PresentMode::Passthrough: return "passthrough";
@@ -91,7 +81,7 @@ void fail(Presenter& p, const std::string& why) {
 }
 
 bool start(Presenter& p, const PresentConfig& c) {
-  if (!c.size.empty() && !parseSize(c.size, p.settings.width, p.settings.height)) {
+  if (!c.size.empty() && !vk::parseImageSize(c.size, p.settings.width, p.settings.height)) {
     fail(p, "RESTYLE_SIZE=" + c.size + ": expected WxH");
     return false;
   }
@@ -326,9 +316,7 @@ uint64_t presentFrame(const PresentConfig& c, const scene::Stream& stream, const
     return p.shown;
   }
   p.shown++;
-  nlohmann::json j = scene::frameJson(stream, p.restyler->frame());
-  j.erase("transforms");
-  j.erase("batch_list");
+  nlohmann::json j = scene::frameJson(stream, p.restyler->frame(), false);
   j["style"] = p.restyler->style()->name;
   if (!image.empty()) j["image"] = image;
   j["render_ms"] = {{"build", times.build_ms},

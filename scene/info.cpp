@@ -2,11 +2,48 @@
 
 namespace restyle::scene {
 
-nlohmann::json frameJson(const Stream& s, const Frame& f) {
+nlohmann::json frameJson(const Stream& s, const Frame& f, bool with_stream) {
   const StreamStats st = statsOf(s);
   nlohmann::json prims = nlohmann::json::object(), sources = nlohmann::json::object();
   for (uint32_t p = 0; p < kPrimitiveCount; ++p) prims[primitiveName(Primitive(p))] = st.primitives[p];
   for (uint32_t k = 0; k < kSourceKindCount; ++k) sources[sourceKindName(SourceKind(k))] = st.batches_by_source[k];
+  auto when = [&](uint32_t need, uint64_t value) -> nlohmann::json {
+    return (f.computed & need) ? nlohmann::json(value) : nlohmann::json(nullptr);
+  };
+  nlohmann::json computed = nlohmann::json::array(), times = nlohmann::json::object(), ids = nlohmann::json::array();
+  for (uint32_t k = 0; k < kNeedCount; ++k)
+    if (f.computed & (1u << k)) computed.push_back(needName(k));
+  for (const auto& t : f.times) times[t.step] = t.ms;
+  for (const auto& o : f.objects) ids.push_back(o.id);
+  nlohmann::json j = {{"frame", s.frame},
+                      {"context", s.context},
+                      {"end", frameEndName(s.end)},
+                      {"clear_color", s.cleared ? nlohmann::json(s.clear_color) : nlohmann::json(nullptr)},
+                      {"batches", st.batches},
+                      {"vertices", when(kNeedLocations, f.vertices.size())},
+                      {"locations", when(kNeedLocations, f.locations.size())},
+                      {"triangles", when(kNeedLocations, f.triangles.size())},
+                      {"degenerate", when(kNeedLocations, f.degenerate)},
+                      {"dropped", when(kNeedLocations, f.dropped)},
+                      {"lines", when(kNeedLocations, f.segments.size())},
+                      {"points", when(kNeedLocations, f.points.size())},
+                      {"edges", when(kNeedEdges, f.edges.size())},
+                      {"boundary", when(kNeedEdges, f.boundary)},
+                      {"nonmanifold", when(kNeedEdges, f.nonmanifold)},
+                      {"silhouettes", when(kNeedSilhouettes, f.silhouettes)},
+                      {"creases", when(kNeedCreases, f.creases)},
+                      {"objects", when(kNeedObjects, f.objects.size())},
+                      {"object_ids", (f.computed & kNeedObjects) ? ids : nlohmann::json(nullptr)},
+                      {"cache_hits", f.cache_hits},
+                      {"computed", computed},
+                      {"times_ms", times},
+                      {"stream_vertices", st.vertices},
+                      {"primitives", prims},
+                      {"sources", sources},
+                      {"distinct_transforms", st.distinct_transforms},
+                      {"distinct_modelviews", st.distinct_modelviews},
+                      {"distinct_states", st.distinct_states}};
+  if (!with_stream) return j;
   nlohmann::json batches = nlohmann::json::array();
   for (const auto& b : s.batches) {
     batches.push_back({{"primitive", primitiveName(b.primitive)},
@@ -19,44 +56,9 @@ nlohmann::json frameJson(const Stream& s, const Frame& f) {
   }
   nlohmann::json modelviews = nlohmann::json::array();
   for (const auto& t : s.transforms) modelviews.push_back(t.modelview);
-  auto when = [&](uint32_t need, uint64_t value) -> nlohmann::json {
-    return (f.computed & need) ? nlohmann::json(value) : nlohmann::json(nullptr);
-  };
-  nlohmann::json computed = nlohmann::json::array(), times = nlohmann::json::object(), ids = nlohmann::json::array();
-  for (uint32_t k = 0; k < kNeedCount; ++k)
-    if (f.computed & (1u << k)) computed.push_back(needName(k));
-  for (const auto& t : f.times) times[t.step] = t.ms;
-  for (const auto& o : f.objects) ids.push_back(o.id);
-  return {{"frame", s.frame},
-          {"context", s.context},
-          {"end", frameEndName(s.end)},
-          {"clear_color", s.cleared ? nlohmann::json(s.clear_color) : nlohmann::json(nullptr)},
-          {"batches", st.batches},
-          {"vertices", when(kNeedLocations, f.vertices.size())},
-          {"locations", when(kNeedLocations, f.locations.size())},
-          {"triangles", when(kNeedLocations, f.triangles.size())},
-          {"degenerate", when(kNeedLocations, f.degenerate)},
-          {"dropped", when(kNeedLocations, f.dropped)},
-          {"lines", when(kNeedLocations, f.segments.size())},
-          {"points", when(kNeedLocations, f.points.size())},
-          {"edges", when(kNeedEdges, f.edges.size())},
-          {"boundary", when(kNeedEdges, f.boundary)},
-          {"nonmanifold", when(kNeedEdges, f.nonmanifold)},
-          {"silhouettes", when(kNeedSilhouettes, f.silhouettes)},
-          {"creases", when(kNeedCreases, f.creases)},
-          {"objects", when(kNeedObjects, f.objects.size())},
-          {"object_ids", (f.computed & kNeedObjects) ? ids : nlohmann::json(nullptr)},
-          {"cache_hits", f.cache_hits},
-          {"computed", computed},
-          {"times_ms", times},
-          {"stream_vertices", st.vertices},
-          {"primitives", prims},
-          {"sources", sources},
-          {"distinct_transforms", st.distinct_transforms},
-          {"distinct_modelviews", st.distinct_modelviews},
-          {"distinct_states", st.distinct_states},
-          {"transforms", modelviews},
-          {"batch_list", batches}};
+  j["transforms"] = std::move(modelviews);
+  j["batch_list"] = std::move(batches);
+  return j;
 }
 
 }  // namespace restyle::scene

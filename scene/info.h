@@ -9,6 +9,9 @@
 
 namespace restyle::scene {
 
-nlohmann::json frameJson(const Stream& stream, const Frame& frame);
+// with_stream adds "transforms" and "batch_list" (the Stream itself, one
+// entry per transform and batch); the presenter's per-frame lines leave
+// them out rather than build them every frame.
+nlohmann::json frameJson(const Stream& stream, const Frame& frame, bool with_stream = true);
 
 }  // namespace restyle::scene

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 
@@ -21,6 +22,16 @@ std::string builtinShaderDir() {
     return (fs::path(RESTYLE_SOURCE_DIR) / "shaders").string();
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   return (exe.parent_path().parent_path() / "share" / "restyle" / "shaders").string();
+}
+
+bool parseImageSize(const std::string& s, uint32_t& w, uint32_t& h) {
+  unsigned a = 0, b = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(s.c_str(), "%u%c%u%c", &a, &x, &b, &extra) != 3 || (x != 'x' && x != 'X')) return false;
+  if (a == 0 || b == 0 || a > 16384 || b > 16384) return false;
+  w = a;
+  h = b;
+  return true;
 }
 
 Result<std::unique_ptr<Restyler>> Restyler::create(const RestylerOptions& options) {

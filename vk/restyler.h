@@ -58,6 +58,9 @@ class Restyler {
 // tree's shaders/, else <exe>/../share/restyle/shaders.
 std::string builtinShaderDir();
 
+// Parses an image size "WxH" (or "WXH"), each 1..16384.
+bool parseImageSize(const std::string& text, uint32_t& width, uint32_t& height);
+
 // Writes pixels as a PNG; false with a reason on failure.
 bool writePng(const std::string& path, const Pixels& pixels, std::string& error);
 // Reads a PNG as RGBA8; false with a reason on failure.
