@@ -216,27 +216,15 @@ class Conn {
 
 class ControlE2E : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    server_ = std::make_unique<Xvfb>();
-    if (findInPath("Xvfb").empty()) {
-      skip_ = "Xvfb is not installed";
-      return;
-    }
-    if (findInPath("glxgears").empty()) {
-      skip_ = "glxgears is not installed";
-      return;
-    }
-    std::string error;
-    if (!server_->start(error)) failure_ = "cannot start Xvfb: " + error;
-  }
-  static void TearDownTestSuite() { server_.reset(); }
+  static void SetUpTestSuite() { x_.start({"glxgears"}); }
+  static void TearDownTestSuite() { x_.stop(); }
 
   void SetUp() override {
     ASSERT_FALSE(tmp_.path().empty()) << "cannot create a temporary directory";
     ASSERT_TRUE(fileExists(cliPath())) << cliPath() << " is not built";
-    if (needsX() && !skip_.empty()) GTEST_SKIP() << skip_;
+    if (needsX() && !x_.skip.empty()) GTEST_SKIP() << x_.skip;
     if (needsX()) {
-      ASSERT_TRUE(failure_.empty()) << failure_;
+      ASSERT_TRUE(x_.failure.empty()) << x_.failure;
     }
     runtime_ = tmp_.file("run");
     ASSERT_EQ(::mkdir(runtime_.c_str(), 0700), 0);
@@ -256,7 +244,7 @@ class ControlE2E : public ::testing::Test {
   virtual bool needsX() const { return true; }
   std::vector<EnvVar> env() const {
     std::vector<EnvVar> e = testEnvironment();
-    if (server_ && server_->running()) e.push_back({"DISPLAY", server_->display()});
+    if (x_.running()) e.push_back({"DISPLAY", x_.display()});
     e.push_back({"XDG_RUNTIME_DIR", runtime_});
     return e;
   }
@@ -325,11 +313,9 @@ class ControlE2E : public ::testing::Test {
   std::string runtime_, socket_;
   pid_t pid_ = -1;
   Background program_;
-  static std::unique_ptr<Xvfb> server_;
-  static std::string skip_, failure_;
+  static SuiteXvfb x_;
 };
-std::unique_ptr<Xvfb> ControlE2E::server_;
-std::string ControlE2E::skip_, ControlE2E::failure_;
+SuiteXvfb ControlE2E::x_;
 
 TEST_F(ControlE2E, StatusShowsTheRunningStyle) {
   startProgram();

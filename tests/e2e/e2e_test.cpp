@@ -843,29 +843,19 @@ TEST_F(E2E, BadInputErrorsAreGLs) {
 
 class GlxE2E : public E2E {
  protected:
-  static void SetUpTestSuite() {
-    server_ = std::make_unique<Xvfb>();
-    if (findInPath("Xvfb").empty()) {
-      skip_ = "Xvfb is not installed";
-      return;
-    }
-    std::string error;
-    if (!server_->start(error)) failure_ = "cannot start Xvfb: " + error;
-  }
-  static void TearDownTestSuite() { server_.reset(); }
+  static void SetUpTestSuite() { x_.start(); }
+  static void TearDownTestSuite() { x_.stop(); }
 
   void SetUp() override {
     E2E::SetUp();
-    if (!skip_.empty()) GTEST_SKIP() << skip_;
-    ASSERT_TRUE(failure_.empty()) << failure_;
+    if (!x_.skip.empty()) GTEST_SKIP() << x_.skip;
+    ASSERT_TRUE(x_.failure.empty()) << x_.failure;
   }
-  std::vector<EnvVar> baseEnv() const override { return {{"DISPLAY", server_->display()}}; }
+  std::vector<EnvVar> baseEnv() const override { return {{"DISPLAY", x_.display()}}; }
 
-  static std::unique_ptr<Xvfb> server_;
-  static std::string skip_, failure_;
+  static SuiteXvfb x_;
 };
-std::unique_ptr<Xvfb> GlxE2E::server_;
-std::string GlxE2E::skip_, GlxE2E::failure_;
+SuiteXvfb GlxE2E::x_;
 
 TEST_F(GlxE2E, GlxPassthrough) { checkPassthrough("app_glx", 200, 150); }
 

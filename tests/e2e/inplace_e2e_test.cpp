@@ -272,28 +272,18 @@ TEST_F(InplaceE2E, OsmesaProgramStateIsUnchanged) {
 
 class InplaceGlxE2E : public InplaceE2E {
  protected:
-  static void SetUpTestSuite() {
-    server_ = std::make_unique<Xvfb>();
-    if (findInPath("Xvfb").empty()) {
-      skip_ = "Xvfb is not installed";
-      return;
-    }
-    std::string error;
-    if (!server_->start(error)) failure_ = "cannot start Xvfb: " + error;
-  }
-  static void TearDownTestSuite() { server_.reset(); }
+  static void SetUpTestSuite() { x_.start(); }
+  static void TearDownTestSuite() { x_.stop(); }
   void SetUp() override {
     InplaceE2E::SetUp();
-    if (!skip_.empty()) GTEST_SKIP() << skip_;
-    ASSERT_TRUE(failure_.empty()) << failure_;
+    if (!x_.skip.empty()) GTEST_SKIP() << x_.skip;
+    ASSERT_TRUE(x_.failure.empty()) << x_.failure;
   }
-  std::vector<EnvVar> baseEnv() const override { return {{"DISPLAY", server_->display()}}; }
+  std::vector<EnvVar> baseEnv() const override { return {{"DISPLAY", x_.display()}}; }
 
-  static std::unique_ptr<Xvfb> server_;
-  static std::string skip_, failure_;
+  static SuiteXvfb x_;
 };
-std::unique_ptr<Xvfb> InplaceGlxE2E::server_;
-std::string InplaceGlxE2E::skip_, InplaceGlxE2E::failure_;
+SuiteXvfb InplaceGlxE2E::x_;
 
 TEST_F(InplaceGlxE2E, WindowShowsTheWireframeStyle) {
   const std::string own_ppm = tmp_.file("own.ppm"), styled_ppm = tmp_.file("wireframe.ppm");

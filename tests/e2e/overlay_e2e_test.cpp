@@ -283,28 +283,19 @@ Look lookAt(const Screen& s, const Rect& r) {
 class OverlayE2E : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    for (const char* tool : {"Xvfb", "xwd", "glxgears"})
-      if (findInPath(tool).empty()) {
-        skip_ = std::string(tool) + " is not installed";
-        return;
-      }
-    server_ = std::make_unique<Xvfb>();
-    std::string error;
-    if (!server_->start(error)) {
-      failure_ = "cannot start Xvfb: " + error;
-      return;
-    }
-    dpy_ = XOpenDisplay(server_->display().c_str());
-    if (!dpy_) failure_ = "cannot open " + server_->display();
+    x_.start({"xwd", "glxgears"});
+    if (!x_.running()) return;
+    dpy_ = XOpenDisplay(x_.display().c_str());
+    if (!dpy_) x_.failure = "cannot open " + x_.display();
   }
   static void TearDownTestSuite() {
     if (dpy_) XCloseDisplay(dpy_);
     dpy_ = nullptr;
-    server_.reset();
+    x_.stop();
   }
   void SetUp() override {
-    if (!skip_.empty()) GTEST_SKIP() << skip_;
-    ASSERT_TRUE(failure_.empty()) << failure_;
+    if (!x_.skip.empty()) GTEST_SKIP() << x_.skip;
+    ASSERT_TRUE(x_.failure.empty()) << x_.failure;
     ASSERT_FALSE(tmp_.path().empty());
     ASSERT_TRUE(fileExists(cliPath())) << cliPath() << " is not built";
   }
@@ -317,13 +308,13 @@ class OverlayE2E : public ::testing::Test {
 
   std::vector<EnvVar> env() const {
     std::vector<EnvVar> e = testEnvironment();
-    e.push_back({"DISPLAY", server_->display()});
+    e.push_back({"DISPLAY", x_.display()});
     e.push_back({"XDG_RUNTIME_DIR", tmp_.path()});  // F12's captures land here
     return e;
   }
 
   ::testing::AssertionResult grab(Screen& s) const {
-    const ProcResult r = run({"xwd", "-root", "-silent"}, {{"DISPLAY", server_->display()}}, 20.0);
+    const ProcResult r = run({"xwd", "-root", "-silent"}, {{"DISPLAY", x_.display()}}, 20.0);
     if (!r.ok()) return ::testing::AssertionFailure() << "xwd: " << r.describe() << "\n" << r.err;
     std::string error;
     if (!parseXwd(r.out, s, error)) return ::testing::AssertionFailure() << error;
@@ -407,13 +398,11 @@ class OverlayE2E : public ::testing::Test {
 
   void touch(const std::string& name) const { std::ofstream(tmp_.file(name)) << ""; }
 
-  static std::unique_ptr<Xvfb> server_;
-  static std::string skip_, failure_;
+  static SuiteXvfb x_;
   static Display* dpy_;
   TempDir tmp_;
 };
-std::unique_ptr<Xvfb> OverlayE2E::server_;
-std::string OverlayE2E::skip_, OverlayE2E::failure_;
+SuiteXvfb OverlayE2E::x_;
 Display* OverlayE2E::dpy_ = nullptr;
 
 // wireframe: dark lines on white paper; the program's own frame is dark blue.
@@ -602,7 +591,7 @@ TEST_F(OverlayE2E, PencilGlxgearsOverTheGearsWindow) {
   Child plain, styled;
   const std::string gears = findInPath("glxgears");
   std::vector<EnvVar> plain_env = testEnvironment();
-  plain_env.push_back({"DISPLAY", server_->display()});
+  plain_env.push_back({"DISPLAY", x_.display()});
   TempDir plain_dir;
   ASSERT_TRUE(plain.start({gears, "-geometry", "300x300+20+20"}, plain_env, plain_dir.path()));
   ASSERT_TRUE(styled.start({cliPath(), "run", "--style", "pencil", "--validate", "--", gears, "-geometry",

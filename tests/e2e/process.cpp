@@ -336,4 +336,17 @@ void Xvfb::stop() {
   number_ = -1;
 }
 
+void SuiteXvfb::start(const std::vector<std::string>& programs) {
+  std::vector<std::string> needed = {"Xvfb"};
+  needed.insert(needed.end(), programs.begin(), programs.end());
+  for (const std::string& p : needed)
+    if (findInPath(p).empty()) {
+      skip = p + " is not installed";
+      return;
+    }
+  server = std::make_unique<Xvfb>();
+  std::string error;
+  if (!server->start(error)) failure = "cannot start Xvfb: " + error;
+}
+
 }  // namespace restyle::e2e

@@ -4,6 +4,7 @@
 
 #include <sys/types.h>
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -83,6 +84,19 @@ class Xvfb {
  private:
   pid_t pid_ = -1;
   int number_ = -1;
+};
+
+// One Xvfb for a whole test suite, started in SetUpTestSuite: skip says why
+// the suite cannot run here (Xvfb or a program it needs is not installed),
+// failure why the server did not start; both empty when it runs.
+struct SuiteXvfb {
+  std::unique_ptr<Xvfb> server;
+  std::string skip, failure;
+  // Starts the server, unless Xvfb or one of programs is not in PATH.
+  void start(const std::vector<std::string>& programs = {});
+  void stop() { server.reset(); }
+  bool running() const { return server && server->running(); }
+  std::string display() const { return server ? server->display() : std::string(); }
 };
 
 }  // namespace restyle::e2e

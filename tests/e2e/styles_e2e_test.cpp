@@ -172,33 +172,19 @@ class StylesE2E : public ::testing::Test {
 
 class HeadlessE2E : public StylesE2E {
  protected:
-  static void SetUpTestSuite() {
-    server_ = std::make_unique<Xvfb>();
-    if (findInPath("Xvfb").empty()) {
-      skip_ = "Xvfb is not installed";
-      return;
-    }
-    if (findInPath("glxgears").empty()) {
-      skip_ = "glxgears is not installed";
-      return;
-    }
-    std::string error;
-    if (!server_->start(error)) failure_ = "cannot start Xvfb: " + error;
-  }
-  static void TearDownTestSuite() { server_.reset(); }
+  static void SetUpTestSuite() { x_.start({"glxgears"}); }
+  static void TearDownTestSuite() { x_.stop(); }
 
   void SetUp() override {
     StylesE2E::SetUp();
-    if (!skip_.empty()) GTEST_SKIP() << skip_;
-    ASSERT_TRUE(failure_.empty()) << failure_;
+    if (!x_.skip.empty()) GTEST_SKIP() << x_.skip;
+    ASSERT_TRUE(x_.failure.empty()) << x_.failure;
   }
-  std::vector<EnvVar> baseEnv() const override { return {{"DISPLAY", server_->display()}}; }
+  std::vector<EnvVar> baseEnv() const override { return {{"DISPLAY", x_.display()}}; }
 
-  static std::unique_ptr<Xvfb> server_;
-  static std::string skip_, failure_;
+  static SuiteXvfb x_;
 };
-std::unique_ptr<Xvfb> HeadlessE2E::server_;
-std::string HeadlessE2E::skip_, HeadlessE2E::failure_;
+SuiteXvfb HeadlessE2E::x_;
 
 // The fields `restyle info --json` gives each frame that the stats lines
 // carry too (all but the Stream dumps "transforms" and "batch_list").

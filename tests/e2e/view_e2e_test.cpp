@@ -426,22 +426,14 @@ TEST_F(ViewE2E, OrbitTurnsTheCameraPerImage) {
 
 class ViewWindowE2E : public ViewE2E {
  protected:
-  static void SetUpTestSuite() {
-    server_ = std::make_unique<Xvfb>();
-    if (findInPath("Xvfb").empty()) {
-      skip_ = "Xvfb is not installed";
-      return;
-    }
-    std::string error;
-    if (!server_->start(error)) failure_ = "cannot start Xvfb: " + error;
-  }
-  static void TearDownTestSuite() { server_.reset(); }
+  static void SetUpTestSuite() { x_.start(); }
+  static void TearDownTestSuite() { x_.stop(); }
   void SetUp() override {
     ViewE2E::SetUp();
-    if (!skip_.empty()) GTEST_SKIP() << skip_;
-    ASSERT_TRUE(failure_.empty()) << failure_;
-    dpy_ = XOpenDisplay(server_->display().c_str());
-    ASSERT_NE(dpy_, nullptr) << "cannot open " << server_->display();
+    if (!x_.skip.empty()) GTEST_SKIP() << x_.skip;
+    ASSERT_TRUE(x_.failure.empty()) << x_.failure;
+    dpy_ = XOpenDisplay(x_.display().c_str());
+    ASSERT_NE(dpy_, nullptr) << "cannot open " << x_.display();
   }
   void TearDown() override {
     if (dpy_) XCloseDisplay(dpy_);
@@ -449,7 +441,7 @@ class ViewWindowE2E : public ViewE2E {
   }
   std::vector<EnvVar> env() const {
     std::vector<EnvVar> e = testEnvironment();
-    e.push_back({"DISPLAY", server_->display()});
+    e.push_back({"DISPLAY", x_.display()});
     return e;
   }
   // The screen's top-left w x h pixels (where the unmanaged window sits).
@@ -499,11 +491,9 @@ class ViewWindowE2E : public ViewE2E {
   }
 
   Display* dpy_ = nullptr;
-  static std::unique_ptr<Xvfb> server_;
-  static std::string skip_, failure_;
+  static SuiteXvfb x_;
 };
-std::unique_ptr<Xvfb> ViewWindowE2E::server_;
-std::string ViewWindowE2E::skip_, ViewWindowE2E::failure_;
+SuiteXvfb ViewWindowE2E::x_;
 
 TEST_F(ViewWindowE2E, ShowsEditsBannersErrorsTurnsOnDragAndEndsOnQ) {
   ASSERT_NO_FATAL_FAILURE(copyToon());

@@ -278,7 +278,9 @@ TEST_F(Render, TheRingDoesNotGrowInTheSteadyState) {
   for (int i = 0; i < 6; ++i) {
     vk::FrameTimes t;
     ASSERT_TRUE(restyler_->render(s, settings, p, &t));
-    if (i >= 2) EXPECT_FALSE(t.render.ring_grew) << "frame " << i;
+    if (i >= 2) {
+      EXPECT_FALSE(t.render.ring_grew) << "frame " << i;
+    }
   }
 }
 
