@@ -44,6 +44,13 @@ if(RESTYLE_SANITIZE)
   endif()
 endif()
 
+# ccache when installed (development machines; CI builds once from clean).
+find_program(RESTYLE_CCACHE ccache)
+if(RESTYLE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${RESTYLE_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${RESTYLE_CCACHE})
+endif()
+
 include_directories(${CMAKE_SOURCE_DIR})
 
 add_subdirectory(scene)
