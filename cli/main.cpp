@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "cli/ctl.h"
+#include "cli/export.h"
 #include "cli/render.h"
 #include "scene/frame.h"
 #include "scene/info.h"
@@ -571,6 +572,9 @@ with the error while the style is broken; Esc, q or closing it ends.)");
   std::string style_path_of;
   styles_cmd->add_option("--path", style_path_of, "Print the file style NAME is loaded from");
 
+  restyle::cli::ExportCommandOptions eo;
+  auto* export_cmd = restyle::cli::addExportCommand(app, eo);
+
   restyle::cli::CtlOptions cto;
   auto* ctl = restyle::cli::addCtlCommand(app, cto);
 
@@ -591,6 +595,7 @@ with the error while the style is broken; Esc, q or closing it ends.)");
   if (*demo) return runDemo(demo_out, demo_size, demo_frames, demo_validate);
   if (*render) return restyle::cli::runRender(ro);
   if (*view) return restyle::cli::runView(vo);
+  if (*export_cmd) return restyle::cli::runExport(eo);
   if (app.got_subcommand("devices")) return restyle::cli::runDevices();
   if (*styles_cmd) return restyle::cli::runStyles(style_path_of);
   return 0;
