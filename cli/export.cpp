@@ -5,6 +5,7 @@
 
 #include <cstdio>
 
+#include "export/mesh.h"
 #include "scene/rsf.h"
 #include "export/vector.h"
 #include "styles/style.h"
@@ -75,8 +76,16 @@ int runExport(ExportCommandOptions& o) {
 
   // The one place that picks the writer by format.
   if (exporter::isMeshFormat(format)) {
-    std::fprintf(stderr, "restyle: %s: mesh export not built yet\n", o.output.c_str());
-    return 1;
+    exporter::MeshScene ms;
+    if (!exporter::exportMesh(stream, o.exp, o.output, error, &ms)) {
+      std::fprintf(stderr, "restyle: %s\n", error.c_str());
+      return 1;
+    }
+    std::fprintf(stderr, "restyle: %s: frame %llu, %zu objects, %llu vertices, %llu triangles, %llu lines, %llu points\n",
+                 o.output.c_str(), static_cast<unsigned long long>(stream.frame), ms.objects.size(),
+                 static_cast<unsigned long long>(ms.vertices), static_cast<unsigned long long>(ms.triangles),
+                 static_cast<unsigned long long>(ms.lines), static_cast<unsigned long long>(ms.points));
+    return 0;
   }
   if (exporter::isVectorFormat(format)) {
     if (o.exp.style.empty()) {

@@ -3,6 +3,11 @@ find_package(TinyGLTF CONFIG REQUIRED)
 
 add_library(restyle_export STATIC
   export.cpp
+  file.cpp
+  mesh.cpp
+  gltf.cpp
+  ply.cpp
+  obj.cpp
   vector.cpp
   hidden_lines.cpp
 )
