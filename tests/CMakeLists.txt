@@ -13,6 +13,7 @@ add_subdirectory(fuzz)
 add_subdirectory(fakegl)
 add_subdirectory(styles)
 add_subdirectory(vk)
+add_subdirectory(export)
 
 add_test(NAME layer_exports COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.sh
          ${CMAKE_BINARY_DIR}/lib/librestyle.so ${CMAKE_BINARY_DIR}/intercept/entrypoints.inc)
