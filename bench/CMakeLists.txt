@@ -15,3 +15,21 @@ add_executable(restyle_bench_render render.cpp ${CMAKE_SOURCE_DIR}/tests/unit/fr
                ${CMAKE_SOURCE_DIR}/tests/vk/image_compare.cpp)
 target_link_libraries(restyle_bench_render PRIVATE restyle_vk restyle_warnings)
 target_compile_definitions(restyle_bench_render PRIVATE RESTYLE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# Welding tolerance against the truth (issue 6): false merges and false
+# splits on soups of known topology with perturbed copies, against time.
+add_executable(restyle_bench_weld weld.cpp ${CMAKE_SOURCE_DIR}/tests/unit/frame_testing.cpp)
+target_link_libraries(restyle_bench_weld PRIVATE restyle_scene restyle_warnings)
+
+# Numerical stability end to end (issue 6): the stiff cases of the scene
+# tests drawn by Restyler::render against tame references. Also a ctest
+# test (tests/CMakeLists.txt: restyle_stability).
+add_executable(restyle_bench_stability stability.cpp ${CMAKE_SOURCE_DIR}/tests/unit/frame_testing.cpp
+               ${CMAKE_SOURCE_DIR}/tests/vk/image_compare.cpp)
+target_link_libraries(restyle_bench_stability PRIVATE restyle_vk restyle_warnings)
+
+# What is left out (issue 6): each built-in style's scene steps and their
+# build time against needs = all.
+add_executable(restyle_bench_needs needs.cpp ${CMAKE_SOURCE_DIR}/tests/unit/frame_testing.cpp)
+target_link_libraries(restyle_bench_needs PRIVATE restyle_scene restyle_styles restyle_warnings)
+target_compile_definitions(restyle_bench_needs PRIVATE RESTYLE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

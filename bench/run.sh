@@ -1,48 +1,166 @@
 #!/usr/bin/env bash
-# Runs every benchmark and rewrites docs/performance.md with the figures and
-# the command that produced each. Called by ./x bench after a release build.
+# Runs the benchmarks and rewrites docs/performance.md and its plots
+# (docs/plots/*.png) with the figures and the command that produced each.
+# Called by ./x bench after a release build; bench/README.md describes each
+# benchmark.
 #
-#   bench/run.sh                 every benchmark; rewrites the whole file
-#   bench/run.sh --only render   only the rendering benchmark: replaces the
-#                                section "## Rendering with the built-in
-#                                styles" of the current file (appended when
-#                                missing) and leaves the other sections as
-#                                they are
+#   bench/run.sh                    every section; rewrites the whole file
+#   bench/run.sh --only weld,render only those sections: each replaces its
+#                                   own "## " section of the current file
+#                                   (appended when missing), the rest is
+#                                   kept byte for byte
+#   bench/run.sh --quick            every section with the smallest sizes and
+#                                   repetitions (a smoke test of the script
+#                                   and the benchmarks, not for numbers)
+#   bench/run.sh --list             the section names, in order
+#   --out FILE, --plots DIR         write elsewhere than docs/performance.md
+#                                   and docs/plots (for trying it out)
+# RESTYLE_BENCH_BUILD=DIR takes the binaries from DIR instead of build/.
+#
+# Adding a benchmark: write one function section_NAME that prints its whole
+# section on stdout, starting with its "## " heading (the --only splice goes
+# by that line), the command that produced the numbers and a short
+# explanation of what is measured; put its plots under "$plots"; add NAME to
+# SECTIONS below with the minutes it takes. A section that fails still
+# prints what it has, with the exit status, and the others run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+# In running order, with the expected minutes of the full run (the whole
+# run is meant to take 12-16 minutes on a 2-core machine).
+SECTIONS=(overhead reconstruct render weld stability needs)
+declare -A MINUTES=([overhead]=6.5 [reconstruct]=2.5 [render]=1.5 [weld]=0.5 [stability]=0.2 [needs]=0.3)
+
 out=docs/performance.md
-tmp=$(mktemp)
+plots=docs/plots
+only=""
+quick=0
+usage() { echo "usage: bench/run.sh [--only NAME[,NAME...]] [--quick] [--list] [--out FILE] [--plots DIR]" >&2; exit 2; }
+while (($#)); do
+  case "$1" in
+    --only) only=${2:-}; [[ -n "$only" ]] || usage; shift 2 ;;
+    --quick) quick=1; shift ;;
+    --list) printf '%s\n' "${SECTIONS[@]}"; exit 0 ;;
+    --out) out=${2:-}; [[ -n "$out" ]] || usage; shift 2 ;;
+    --plots) plots=${2:-}; [[ -n "$plots" ]] || usage; shift 2 ;;
+    *) usage ;;
+  esac
+done
+run=("${SECTIONS[@]}")
+[[ -n "$only" ]] && IFS=, read -r -a run <<< "$only"
+
+build=${RESTYLE_BENCH_BUILD:-build}
+bin=$build/bin
 cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //')
 mesa=$(dpkg-query -W -f='${Version}' libgl1-mesa-dri 2>/dev/null || echo '?')
-only=""
-case "${1:-}" in
-  "") ;;
-  --only)
-    only=${2:-}
-    [[ "$only" == render ]] || { echo "usage: bench/run.sh [--only render]" >&2; exit 2; }
-    ;;
-  *) echo "usage: bench/run.sh [--only render]" >&2; exit 2 ;;
-esac
+today=$(date -u +%Y-%m-%d)
+mkdir -p "$plots" "$(dirname "$out")"
+# The plots' paths as the document links them (relative to the document).
+plots_rel=$(python3 -c 'import os,sys; print(os.path.relpath(sys.argv[1], os.path.dirname(os.path.abspath(sys.argv[2]))))' \
+            "$plots" "$out")
+export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d /tmp/restyle-runtime.XXXXXX)}
+chmod 700 "$XDG_RUNTIME_DIR"
 
-# The section of bench/render.cpp (rendering with every built-in style), on
-# stdout. Both modes use it.
-render_section() {
-  local cmd="build/bin/restyle_bench_render --reps 15" text
-  echo "==> rendering with every built-in style (about 2 minutes)" >&2
-  if [[ -x build/bin/restyle_bench_render ]]; then
-    # A failed check makes it exit 1; its tables and the failures still print.
-    text=$($cmd) || text="${text}
-
-**The benchmark exited with status $?: some check failed (see above).**"
-  else
-    text="Not run: build/bin/restyle_bench_render was not built."
+# Runs a benchmark command; its stdout, or its stdout and a line with the
+# exit status when it fails (a failed check still prints its tables).
+measure() {
+  local text status=0
+  text=$("$@") || status=$?
+  printf '%s\n' "$text"
+  if ((status)); then
+    printf '\n**The benchmark exited with status %d: some check failed (see above and its stderr).**\n' "$status"
   fi
+}
+
+# Whether a binary was built; else a line saying so, and false.
+built() {
+  [[ -x "$bin/$1" ]] && return 0
+  echo "Not run: $bin/$1 was not built${2:+ ($2)}."
+  return 1
+}
+
+# ---------------------------------------------------------------------------
+# Sections. Each prints its whole section on stdout.
+
+section_overhead() {
+  local args="--rounds 3"
+  ((quick)) && args="--rounds 1 --seconds 1 --warmup 0.5 --sizes 640x480 --only glxgears"
+  cat <<DOC
+## Overhead on real programs
+
+Command: \`python3 bench/overhead.py $build $args\` (bench/overhead.py;
+bench/swapcount.c counts the frames). Each program runs natively and under
+\`restyle run\` in every configuration once per round, in an order rotated
+from round to round, under one Xvfb with \`vblank_mode=0\`. Each run is
+measured for 3 s after 1.5 s of warm-up (start-up, Vulkan set-up, the first
+frames, and the 30 frames before \`--skip-app-draws\` engages): *fps* is the
+program's own frame rate (frames counted at its glXSwapBuffers,
+eglSwapBuffers or, for the OSMesa demo, glFinish), *styled frames/s* the
+frames restyle drew and showed over the same window (its \`--stats\` lines),
+*CPU ms/frame* the process's CPU time over the window (all threads:
+program, llvmpipe, lavapipe, restyle) per program frame. Cells are medians of
+the rounds; the ratio is the median over the same program's native median.
+Both llvmpipe (the program) and lavapipe (restyle) run on the same cores.
+
+- *passthrough*: \`--present passthrough\`: every GL call goes through the
+  layer's entry points and is forwarded; nothing is recorded.
+- *overlay STYLE*: each frame recorded, rebuilt, drawn with Vulkan and shown
+  in the overlay window, on restyle's worker thread while the program draws
+  the next frame (one frame of latency, no frame dropped: the program waits
+  when the worker is still busy, so styled frames/s equals fps).
+- *--skip-app-draws*: the program's own draws into its window run under
+  \`GL_RASTERIZER_DISCARD\` (intercept/skip.h).
+- restyle-demo (OSMesa): *inplace*, since OSMesa has no window for an
+  overlay; inplace draws on the program's thread.
+- es2gears_x11 (mesa-utils-bin, GLES 2 through EGL, shaders): passthrough
+  only; restyle's overlay needs a GLX window. It shows what the layer costs
+  a program it cannot restyle.
+
+DOC
+  # shellcheck disable=SC2086
+  measure python3 bench/overhead.py "$build" $args
+}
+
+section_reconstruct() {
+  local sizes=10000,100000,1000000 reps=7
+  ((quick)) && sizes=10000 reps=1
+  local cmd="$bin/restyle_bench_reconstruct --sizes $sizes --reps $reps"
+  cat <<DOC
+## Reconstruction against meshoptimizer
+
+Command: \`${cmd}\` (bench/reconstruct.cpp).
+
+Unindexed triangle soups of a closed torus (each triangle's three corners
+written out, so shared corners are exact duplicates; the *perturbed* soup
+moves every corner by up to 1e-7 of the extent, a tenth of the weld
+tolerance) in one display-list batch. Side by side in one run:
+meshoptimizer's \`meshopt_generateVertexRemap\` (weld alone) and the weld
+followed by \`meshopt_remapVertexBuffer\`, \`meshopt_remapIndexBuffer\` and
+\`meshopt_generateAdjacencyIndexBuffer\`; restyle's \`buildFrame\` with needs
+edges, silhouettes and creases, without a cache (b) and with a FrameCache
+that already holds the unchanged list (c); and, for context, needs locations
+only and all needs. The benchmark checks that the outputs agree before it
+reports (counts against meshoptimizer and a brute-force reference).
+
+The goals of issue 3: restyle's weld + edges + flags for all 1M triangles in
+less time than meshoptimizer's weld alone, and the cached path for unchanged
+geometry at least 20× faster than a rebuild. Whether this run met them is
+computed from its own numbers, at the end of its output below.
+
+DOC
+  built restyle_bench_reconstruct "libmeshoptimizer-dev missing?" && measure $cmd
+}
+
+section_render() {
+  local reps=15
+  ((quick)) && reps=2
+  local cmd="$bin/restyle_bench_render --reps $reps --fidelity-plot $plots/fidelity.png"
   cat <<DOC
 ## Rendering with the built-in styles
 
-Command: \`${cmd}\` (bench/render.cpp; it needs \`build/bin/restyle\`,
-\`build/bin/restyle-demo\` and \`build/lib/librestyle.so\` for the capture).
-Run: $(date -u +%Y-%m-%d), $(nproc) cores, ${cpu}, Mesa ${mesa}, Vulkan on
+Command: \`${cmd}\` (bench/render.cpp; it needs \`$bin/restyle\`,
+\`$bin/restyle-demo\` and \`$build/lib/librestyle.so\` for the capture).
+Run: ${today}, $(nproc) cores, ${cpu}, Mesa ${mesa}, Vulkan on
 lavapipe, headless (offscreen targets); the machine was shared with other
 work, so compare within this run, by the ratios.
 
@@ -67,108 +185,176 @@ advises: memory given back to the kernel is faulted in again at ~10 µs a
 page, thousands of pages a frame in lavapipe and in the scene builder);
 \`--malloc default\` measures glibc's defaults instead.
 
-${text}
+The passthrough error (its last table) is the fidelity of passthrough
+against the program's own image, at MSAA 1 and 4 (the only sample counts
+lavapipe has), against the time per frame; the same as a plot:
+
+![passthrough fidelity against time per frame](${plots_rel}/fidelity.png)
+
 DOC
+  built restyle_bench_render && measure $cmd
 }
 
-if [[ "$only" == render ]]; then
-  section=$(mktemp)
-  render_section > "$section"
-  # Replace the section, from its heading to the next "## " heading (or the
-  # end), keeping everything else byte for byte.
-  python3 - "$out" "$section" "$tmp" <<'PY'
-import sys
-doc_path, section_path, tmp_path = sys.argv[1:4]
-heading = "## Rendering with the built-in styles"
+section_weld() {
+  local reps=5 extra=""
+  ((quick)) && reps=1 extra=" --quick"
+  local cmd="$bin/restyle_bench_weld --reps $reps --plots $plots$extra"
+  cat <<DOC
+## Welding tolerance: false merges and false splits
+
+Command: \`${cmd}\` (bench/weld.cpp).
+
+Scenes of known topology written as triangle soups, with every copy of a
+location after the first moved by a known distance, welded by
+\`buildFrame\` at several tolerances (\`BuildOptions::weld_tolerance\`,
+relative to the extent of the points welded). Each corner's frame location
+is compared with its true location: a *false merge* is a true location
+that lost its identity to another, a *false split* an extra frame location
+for one true location (it opens the mesh: boundary edges appear). The first
+sweep puts the perturbations and gaps at multiples of the tolerance in force
+(below 1× a copy must weld and a gap must close, above it must not); the
+second is a noisy program at fixed distances with the tolerance swept, with
+the time per build.
+
+![perturbations and gaps against the tolerance](${plots_rel}/weld-perturbation.png)
+
+![errors and time against the tolerance](${plots_rel}/weld-tolerance.png)
+
+DOC
+  built restyle_bench_weld && measure $cmd
+}
+
+section_stability() {
+  local cmd="$bin/restyle_bench_stability"
+  cat <<DOC
+## Numerical stability, end to end
+
+Command: \`${cmd}\` (bench/stability.cpp; also the ctest test
+\`restyle_stability\`, with the validation layer on).
+
+The stiff and extreme cases of the scene builder's tests
+(tests/unit/frame_stability_test.cpp) drawn through \`Restyler::render\`,
+each against a reference that must look the same: the same eye-space scene
+in tame numbers, or without the primitives that must be dropped.
+
+DOC
+  built restyle_bench_stability && measure $cmd
+}
+
+section_needs() {
+  local reps=15
+  ((quick)) && reps=2
+  local cmd="$bin/restyle_bench_needs --reps $reps"
+  cat <<DOC
+## What is left out: the scene steps each style needs
+
+Command: \`${cmd}\` (bench/needs.cpp).
+
+For every built-in style, the scene steps its passes need (closed:
+\`Frame::computed\`) and those it skips, and the time of \`buildFrame\` with
+those needs against building everything (needs = all), on the demo's
+captured frame and on a 100k-triangle frame, with the view turning every
+frame (so the view-dependent steps are redone; the meshes come from the
+FrameCache, as in a running program).
+
+DOC
+  built restyle_bench_needs && measure $cmd
+}
+
+# ---------------------------------------------------------------------------
+
+for s in "${run[@]}"; do
+  declare -F "section_$s" >/dev/null || { echo "bench/run.sh: no section '$s' (bench/run.sh --list)" >&2; exit 2; }
+done
+total=0
+for s in "${run[@]}"; do total=$(python3 -c "print($total + ${MINUTES[$s]:-1})"); done
+((quick)) && echo "==> --quick: smallest sizes and repetitions; the numbers mean nothing" >&2
+echo "==> ${#run[@]} sections, about $total minutes for a full run: ${run[*]}" >&2
+
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+declare -A took
+for s in "${run[@]}"; do
+  echo "==> $s (about ${MINUTES[$s]:-?} minutes)" >&2
+  t0=$(date +%s.%N)
+  "section_$s" > "$work/$s.md" || echo "**The section failed (status $?).**" >> "$work/$s.md"
+  took[$s]=$(python3 -c "import sys; print('%.1f' % ($(date +%s.%N) - $t0))")
+  echo "==> $s took ${took[$s]} s" >&2
+done
+
+echo "==> section times (s):" >&2
+for s in "${run[@]}"; do printf '    %-12s %8s\n' "$s" "${took[$s]}" >&2; done
+
+times_section() {
+  echo "## Section times"
+  echo
+  local how="$(nproc) cores"
+  ((quick)) && how="--quick, $how"
+  echo "The wall time of each section of this run (bench/run.sh, $how):"
+  echo
+  echo "| section | seconds |"
+  echo "| --- | ---: |"
+  local sum=0
+  for s in "${run[@]}"; do
+    echo "| $s | ${took[$s]} |"
+    sum=$(python3 -c "print('%.1f' % ($sum + ${took[$s]}))")
+  done
+  echo "| all | $sum |"
+}
+
+if [[ -z "$only" ]]; then
+  {
+    cat <<DOC
+# Performance
+
+Measured by \`./x bench\` (bench/run.sh), which rewrites this file and the
+plots in docs/plots/ (bench/README.md says what each benchmark measures and
+how to run one alone). These machines are shared and noisy, so every
+benchmark runs its variants side by side in one invocation and reports
+ratios; absolute numbers vary from run to run.
+
+Last run: ${today}, $(nproc) cores, ${cpu}, Mesa ${mesa} (llvmpipe), Xvfb.
+
+DOC
+    for s in "${run[@]}"; do
+      cat "$work/$s.md"
+      echo
+    done
+    times_section
+  } > "$work/doc.md"
+  mv "$work/doc.md" "$out"
+  echo "==> wrote $out" >&2
+  exit 0
+fi
+
+# --only: each section replaces the one with its heading (its first line),
+# from that line to the next "## " heading or the end; missing ones are
+# appended before the section times (or at the end).
+python3 - "$out" "$work" "${run[@]}" <<'PY'
+import os, sys
+doc_path, work, names = sys.argv[1], sys.argv[2], sys.argv[3:]
 try:
     lines = open(doc_path, encoding="utf-8").read().splitlines(keepends=True)
 except FileNotFoundError:
-    lines = ["# Performance\n"]
-section = open(section_path, encoding="utf-8").read().rstrip("\n") + "\n"
-start = next((i for i, l in enumerate(lines) if l.rstrip("\n") == heading), None)
-if start is None:
-    before, after = lines, []
-    while before and before[-1].strip() == "":
-        before.pop()
-    if before and not before[-1].endswith("\n"):
-        before[-1] += "\n"
-    before.append("\n")
-else:
-    end = next((i for i in range(start + 1, len(lines)) if lines[i].startswith("## ")), len(lines))
-    before, after = lines[:start], lines[end:]
-    section += "\n" if after else ""
-open(tmp_path, "w", encoding="utf-8").write("".join(before) + section + "".join(after))
+    lines = ["# Performance\n", "\n"]
+for name in names:
+    section = open(os.path.join(work, name + ".md"), encoding="utf-8").read().rstrip("\n") + "\n"
+    heading = section.splitlines()[0].rstrip("\n")
+    start = next((i for i, l in enumerate(lines) if l.rstrip("\n") == heading), None)
+    if start is None:
+        at = next((i for i, l in enumerate(lines) if l.rstrip("\n") == "## Section times"), len(lines))
+        before, after = lines[:at], lines[at:]
+        while before and before[-1].strip() == "":
+            before.pop()
+        if before and not before[-1].endswith("\n"):
+            before[-1] += "\n"
+        new = before + ["\n"] + section.splitlines(keepends=True) + (["\n"] if after else []) + after
+    else:
+        end = next((i for i in range(start + 1, len(lines)) if lines[i].startswith("## ")), len(lines))
+        body = section.splitlines(keepends=True) + (["\n"] if end < len(lines) else [])
+        new = lines[:start] + body + lines[end:]
+    lines = new
+open(doc_path + ".tmp", "w", encoding="utf-8").write("".join(lines))
+os.replace(doc_path + ".tmp", doc_path)
 PY
-  rm -f "$section"
-  mv "$tmp" "$out"
-  echo "==> replaced the rendering section of $out" >&2
-  exit 0
-fi
-echo "==> glxgears passthrough overhead (about 7 minutes)" >&2
-gears=$(python3 bench/glxgears_overhead.py build --rounds 5)
-echo "==> reconstruction against meshoptimizer (a few minutes)" >&2
-recon_cmd="build/bin/restyle_bench_reconstruct --sizes 10000,100000,1000000 --reps 7"
-if [[ -x build/bin/restyle_bench_reconstruct ]]; then
-  # A failed output check makes it exit 1; its tables and the failures are
-  # still printed and go into the document.
-  recon=$($recon_cmd) || recon="${recon}
-
-**The benchmark exited with status $?: some output check failed (see above).**"
-else
-  recon="Not run: build/bin/restyle_bench_reconstruct was not built (libmeshoptimizer-dev missing?)."
-fi
-render=$(render_section)
-cat > "$tmp" <<DOC
-# Performance
-
-Measured by \`./x bench\` (bench/run.sh), which rewrites this file. These
-machines are shared and noisy, so every benchmark runs its variants side by
-side in one invocation and reports ratios; absolute numbers vary from run to
-run.
-
-Last run: $(date -u +%Y-%m-%d), $(nproc) cores, ${cpu}, Mesa ${mesa} (llvmpipe), Xvfb.
-
-## Layer overhead on glxgears
-
-Command: \`python3 bench/glxgears_overhead.py build --rounds 5\` (5 alternating rounds
-of 11 s per configuration and window size; the fps of glxgears' last 5-second
-report of each run; the median of the rounds).
-
-- *native*: glxgears alone.
-- *layer, passthrough*: \`LD_PRELOAD=build/lib/librestyle.so\` with no style
-  and no capture: every GL call goes through the layer's entry points and is
-  forwarded, nothing is recorded (what \`restyle run\` does in this build).
-- *layer, recording Streams*: the same with \`RESTYLE_RECORD=1\`: the state
-  mirror follows every call and builds each frame's Stream (display lists
-  replayed, matrices and state tracked), and the Stream is dropped at the
-  swap. This is the cost a capture or a style adds before any rendering.
-
-${gears}
-
-## Reconstruction against meshoptimizer
-
-Command: \`${recon_cmd}\` (bench/reconstruct.cpp).
-
-Unindexed triangle soups of a closed torus (each triangle's three corners
-written out, so shared corners are exact duplicates; the *perturbed* soup
-moves every corner by up to 1e-7 of the extent, a tenth of the weld
-tolerance) in one display-list batch. Side by side in one run:
-meshoptimizer's \`meshopt_generateVertexRemap\` (weld alone) and the weld
-followed by \`meshopt_remapVertexBuffer\`, \`meshopt_remapIndexBuffer\` and
-\`meshopt_generateAdjacencyIndexBuffer\`; restyle's \`buildFrame\` with needs
-edges, silhouettes and creases, without a cache (b) and with a FrameCache
-that already holds the unchanged list (c); and, for context, needs locations
-only and all needs. The benchmark checks that the outputs agree before it
-reports (counts against meshoptimizer and a brute-force reference).
-
-The goals of issue 3: restyle's weld + edges + flags for all 1M triangles in
-less time than meshoptimizer's weld alone, and the cached path for unchanged
-geometry at least 20× faster than a rebuild. Whether this run met them is
-computed from its own numbers, at the end of its output below.
-
-${recon}
-
-${render}
-DOC
-mv "$tmp" "$out"
-echo "==> wrote $out" >&2
+echo "==> replaced the sections ${run[*]} of $out" >&2
