@@ -23,3 +23,9 @@ find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 add_test(NAME glsl_frame_layout
          COMMAND ${GLSLANG_VALIDATOR} -V -I${CMAKE_SOURCE_DIR}/shaders -o ${CMAKE_BINARY_DIR}/frame_layout.spv
                  ${CMAKE_CURRENT_SOURCE_DIR}/glsl/frame_layout.comp)
+
+# Numerical stability end to end (bench/stability.cpp): the stiff cases
+# drawn with passthrough, toon and pencil against tame references, the
+# validation layer on.
+add_test(NAME restyle_stability COMMAND restyle_bench_stability --validate)
+set_tests_properties(restyle_stability PROPERTIES ENVIRONMENT "${RESTYLE_TEST_ENV}" TIMEOUT 120)
