@@ -33,3 +33,9 @@ target_link_libraries(restyle_bench_stability PRIVATE restyle_vk restyle_warning
 add_executable(restyle_bench_needs needs.cpp ${CMAKE_SOURCE_DIR}/tests/unit/frame_testing.cpp)
 target_link_libraries(restyle_bench_needs PRIVATE restyle_scene restyle_styles restyle_warnings)
 target_compile_definitions(restyle_bench_needs PRIVATE RESTYLE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# Silhouette methods (issue 6, benchmark 3): error against the true
+# silhouette of analytic shapes, against time per frame; plots by gnuplot.
+add_executable(restyle_bench_silhouette silhouette.cpp ${CMAKE_SOURCE_DIR}/tests/unit/frame_testing.cpp)
+target_link_libraries(restyle_bench_silhouette PRIVATE restyle_vk restyle_warnings)
+target_compile_definitions(restyle_bench_silhouette PRIVATE RESTYLE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

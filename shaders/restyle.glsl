@@ -42,6 +42,13 @@ layout(push_constant) uniform RsPassBlock {
 
 RS_TEXTURES
 
+// The G-buffer (eye-space normal, linear depth; see gbuffer.frag) of the
+// style's target = "gbuffer" passes, for the passes after them: declared
+// when the style has such a pass (set 2; its own passes do not see it).
+#ifdef RS_GBUFFER
+layout(set = 2, binding = 0) uniform sampler2D rsGBuffer;
+#endif
+
 const float RS_PI = 3.14159265358979;
 
 // Integer hash (lowbias32) and a float in [0, 1) from it.

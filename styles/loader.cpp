@@ -411,6 +411,21 @@ struct ShaderSearch {
     for (const auto& l : looked) where += (where.empty() ? "" : ", ") + l;
     fail(line, "cannot find shader '" + *name + "' (looked in " + where + ")");
   }
+
+  // The shader named by key, or the built-in `fallback` (looked up in the
+  // shader dirs) when the key is absent; line is the pass's, for the error.
+  std::string resolveOr(const Table& t, std::string_view key, const char* fallback, int line) const {
+    if (t.find(key)) return resolve(t, key);
+    std::error_code ec;
+    std::string where;
+    for (const auto& d : shader_dirs) {
+      const fs::path f = fs::absolute(d, ec).lexically_normal() / fallback;
+      if (fs::exists(f, ec) && !fs::is_directory(f, ec)) return fs::weakly_canonical(f, ec).string();
+      where += (where.empty() ? "" : ", ") + f.parent_path().string();
+    }
+    fail(line, "cannot find the built-in shader '" + std::string(fallback) + "' for '" + std::string(key) + "' " +
+                   t.where() + " (looked in " + where + ")");
+  }
 };
 
 constexpr std::string_view kSources[] = {"triangles", "edges", "lines", "points", "fullscreen"};
@@ -468,7 +483,7 @@ Pass readPass(const toml::node& node, size_t index, const ShaderSearch& search) 
   }
   const Table t(tbl, "in [[pass]] '" + pass.name + "'");
   t.allowOnly({"name", "source", "vertex", "geometry", "fragment", "edges", "classify", "depth_test", "depth_write",
-               "depth_bias", "blend", "cull", "repeat"});
+               "depth_bias", "blend", "cull", "repeat", "silhouettes", "target"});
 
   if (auto s = t.choice("source", std::vector<std::string_view>(std::begin(kSources), std::end(kSources))))
     pass.source = static_cast<Source>(*s);
@@ -480,12 +495,29 @@ Pass readPass(const toml::node& node, size_t index, const ShaderSearch& search) 
         fail(lineOf(*n), std::string("'") + key + "' " + t.where() +
                              " is not allowed for source = \"fullscreen\" (the renderer supplies the full-screen "
                              "vertex shader)");
-  } else {
-    t.require("vertex");
   }
+  // Triangle passes only: smooth silhouettes, and drawing into the G-buffer.
+  for (const char* key : {"silhouettes", "target"})
+    if (const toml::node* n = t.find(key); n && pass.source != Source::Triangles)
+      fail(lineOf(*n), std::string("'") + key + "' " + t.where() + " is only allowed with source = \"triangles\" " +
+                           "(this pass has source = \"" + source + "\")");
+  if (auto s = t.choice("silhouettes", {"none", "smooth"})) pass.smooth_silhouettes = *s == 1;
+  if (auto s = t.choice("target", {"image", "gbuffer"})) pass.target_gbuffer = *s == 1;
+  if (pass.smooth_silhouettes && pass.target_gbuffer)
+    fail(t.lineOfKey("target"), "'target' " + t.where() +
+                                    " cannot be \"gbuffer\" with silhouettes = \"smooth\" (the G-buffer holds "
+                                    "surfaces, not lines)");
+  if (pass.source != Source::Fullscreen && !pass.smooth_silhouettes) t.require("vertex");
   t.require("fragment");
-  pass.vertex = search.resolve(t, "vertex");
-  pass.geometry = search.resolve(t, "geometry");
+  if (pass.smooth_silhouettes) {
+    // The renderer's own stages find the zero crossings of n.v; a style
+    // may replace them (a vertex shader that bends normals, say).
+    pass.vertex = search.resolveOr(t, "vertex", "smooth_silhouette.vert", pass.line);
+    pass.geometry = search.resolveOr(t, "geometry", "smooth_silhouette.geom", pass.line);
+  } else {
+    pass.vertex = search.resolve(t, "vertex");
+    pass.geometry = search.resolve(t, "geometry");
+  }
   pass.fragment = search.resolve(t, "fragment");
 
   if (pass.source == Source::Edges) {
@@ -509,6 +541,10 @@ Pass readPass(const toml::node& node, size_t index, const ShaderSearch& search) 
   if (auto b = t.choice("blend", {"none", "alpha", "add", "multiply"})) pass.blend = static_cast<Blend>(*b);
   if (auto c = t.choice("cull", {"none", "back", "front"})) pass.cull = static_cast<Cull>(*c);
   if (auto r = t.integer("repeat", 1, 16)) pass.repeat = static_cast<uint32_t>(*r);
+  // The G-buffer holds one surface per pixel: blending would mix two
+  // surfaces' normals and depths into neither.
+  if (pass.target_gbuffer && pass.blend != Blend::None)
+    fail(t.lineOfKey("blend"), "'blend' " + t.where() + " must be \"none\" with target = \"gbuffer\"");
   return pass;
 }
 
@@ -635,6 +671,9 @@ uint32_t deriveNeeds(const Style& style, uint32_t extra_needs) {
       case Source::Lines:
       case Source::Points:
         needs |= scene::kNeedLocations | scene::kNeedVertexNormals | scene::kNeedFaceNormals;
+        // n.v interpolated inside triangles needs normals that vary across
+        // them: smooth ones where the program gave none.
+        if (p.smooth_silhouettes) needs |= scene::kNeedSmoothNormals;
         break;
       case Source::Edges:
         needs |= scene::kNeedEdges | scene::kNeedFaceNormals;

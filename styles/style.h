@@ -34,6 +34,11 @@
 //   blend = "none"                         # none | alpha | add | multiply
 //   cull = "none"                          # none | back | front
 //   repeat = 1                             # instances (gl_InstanceIndex), 1..16
+//   silhouettes = "smooth"                 # triangles only: draw each triangle's piece of the smooth
+//                                          # silhouette n.v = 0 (Hertzmann & Zorin 2000) as a line;
+//                                          # vertex and geometry default to smooth_silhouette.*
+//   target = "gbuffer"                     # triangles only: draw into the G-buffer (eye-space normal,
+//                                          # linear depth) that later fullscreen passes read as rsGBuffer
 //
 // Unknown keys, wrong types, values out of range, missing files and
 // duplicate names are errors reported as "file:line: message".
@@ -97,6 +102,8 @@ struct Pass {
   Blend blend = Blend::None;
   Cull cull = Cull::None;
   uint32_t repeat = 1;
+  bool smooth_silhouettes = false;         // silhouettes = "smooth"
+  bool target_gbuffer = false;             // target = "gbuffer"
   int line = 0;
 };
 
@@ -109,6 +116,13 @@ struct Style {
   std::vector<TextureSpec> textures;   // sorted by name
   std::vector<Pass> passes;            // in file order
   uint32_t needs = 0;                  // scene::Need bits, closed (scene::closeNeeds)
+  // Whether a pass draws into the G-buffer (then the renderer keeps one and
+  // the other passes can sample it).
+  bool usesGBuffer() const {
+    for (const Pass& p : passes)
+      if (p.target_gbuffer) return true;
+    return false;
+  }
 };
 
 struct LoadError {

@@ -66,7 +66,54 @@ std::string passPreamble(const styles::Style& style, const styles::Pass& pass) {
     s += " layout(set = 1, binding = " + std::to_string(i) + ") uniform " + samplerType(style.textures[i]) + " " +
          style.textures[i].name + ";";
   s += "\n";
+  if (pass.smooth_silhouettes) s += "#define RS_SILHOUETTES_SMOOTH 1\n";
+  if (pass.target_gbuffer) s += "#define RS_TARGET_GBUFFER 1\n";
+  else if (style.usesGBuffer()) s += "#define RS_GBUFFER 1\n";
   return s;
+}
+
+namespace {
+
+// Set 2 of a style with G-buffer passes: one sampler, nearest (the edge
+// shader fetches texels; filtering would blend depths across a jump).
+Status createGBufferSet(Context& c, StyleObjects& so) {
+  const VkDescriptorSetLayoutBinding b{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_ALL_GRAPHICS, nullptr};
+  VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  li.bindingCount = 1;
+  li.pBindings = &b;
+  RS_VK_TRY(vkCreateDescriptorSetLayout(c.device(), &li, nullptr, &so.gbuffer_layout));
+  const VkDescriptorPoolSize ps{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1};
+  VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  pi.maxSets = 1;
+  pi.poolSizeCount = 1;
+  pi.pPoolSizes = &ps;
+  RS_VK_TRY(vkCreateDescriptorPool(c.device(), &pi, nullptr, &so.gbuffer_pool));
+  VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  ai.descriptorPool = so.gbuffer_pool;
+  ai.descriptorSetCount = 1;
+  ai.pSetLayouts = &so.gbuffer_layout;
+  RS_VK_TRY(vkAllocateDescriptorSets(c.device(), &ai, &so.gbuffer_set));
+  VkSamplerCreateInfo si{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+  si.magFilter = si.minFilter = VK_FILTER_NEAREST;
+  si.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+  si.addressModeU = si.addressModeV = si.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  RS_VK_TRY(vkCreateSampler(c.device(), &si, nullptr, &so.gbuffer_sampler));
+  return Ok{};
+}
+
+}  // namespace
+
+void writeGBufferDescriptor(StyleObjects& so, VkImageView view) {
+  if (!so.gbuffer_set || so.gbuffer_view == view) return;
+  const VkDescriptorImageInfo info{so.gbuffer_sampler, view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  w.dstSet = so.gbuffer_set;
+  w.dstBinding = 0;
+  w.descriptorCount = 1;
+  w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+  w.pImageInfo = &info;
+  vkUpdateDescriptorSets(so.device, 1, &w, 0, nullptr);
+  so.gbuffer_view = view;
 }
 
 StyleObjects::~StyleObjects() {
@@ -76,6 +123,9 @@ StyleObjects::~StyleObjects() {
   if (layout) vkDestroyPipelineLayout(device, layout, nullptr);
   if (pool) vkDestroyDescriptorPool(device, pool, nullptr);
   if (texture_layout) vkDestroyDescriptorSetLayout(device, texture_layout, nullptr);
+  if (gbuffer_pool) vkDestroyDescriptorPool(device, gbuffer_pool, nullptr);
+  if (gbuffer_layout) vkDestroyDescriptorSetLayout(device, gbuffer_layout, nullptr);
+  if (gbuffer_sampler) vkDestroySampler(device, gbuffer_sampler, nullptr);
   for (VkSampler s : samplers) vkDestroySampler(device, s, nullptr);
 }
 
@@ -136,10 +186,14 @@ Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& c, ShaderCompil
   }
   if (!writes.empty()) vkUpdateDescriptorSets(c.device(), uint32_t(writes.size()), writes.data(), 0, nullptr);
 
-  const VkDescriptorSetLayout sets[2] = {frame_layout, so->texture_layout};
+  if (style.usesGBuffer()) {
+    auto g = createGBufferSet(c, *so);
+    if (!g) return g.error();
+  }
+  const VkDescriptorSetLayout sets[3] = {frame_layout, so->texture_layout, so->gbuffer_layout};
   VkPushConstantRange push{VK_SHADER_STAGE_ALL_GRAPHICS, 0, sizeof(PassPush)};
   VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  pli.setLayoutCount = 2;
+  pli.setLayoutCount = so->gbuffer_layout ? 3 : 2;
   pli.pSetLayouts = sets;
   pli.pushConstantRangeCount = 1;
   pli.pPushConstantRanges = &push;
@@ -206,7 +260,7 @@ Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& c, ShaderCompil
     rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
     rs.lineWidth = 1.0f;
     VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-    ms.rasterizationSamples = samples;
+    ms.rasterizationSamples = pass.target_gbuffer ? VK_SAMPLE_COUNT_1_BIT : samples;
     VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
     ds.depthTestEnable = pass.depth_test;
     ds.depthWriteEnable = pass.depth_write;
@@ -244,7 +298,7 @@ Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& c, ShaderCompil
     VkPipelineDynamicStateCreateInfo dy{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
     dy.dynamicStateCount = 2;
     dy.pDynamicStates = dyn;
-    const VkFormat color_format = Target::kColorFormat;
+    const VkFormat color_format = pass.target_gbuffer ? kGBufferFormat : Target::kColorFormat;
     VkPipelineRenderingCreateInfo ri{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
     ri.colorAttachmentCount = 1;
     ri.pColorAttachmentFormats = &color_format;

@@ -28,6 +28,10 @@ struct PassPush {
 };
 static_assert(sizeof(PassPush) == 32);
 
+// The G-buffer of styles with target = "gbuffer" passes (shaders/gbuffer.frag:
+// eye-space normal, linear depth), always single-sampled.
+constexpr VkFormat kGBufferFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
+
 struct StyleObjects {
   VkDevice device = VK_NULL_HANDLE;
   styles::Style style;
@@ -39,6 +43,13 @@ struct StyleObjects {
   VkDescriptorSet texture_set = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   std::vector<VkPipeline> pipelines;  // one per pass
+  // Set 2, only when style.usesGBuffer(): rsGBuffer, the renderer's
+  // G-buffer image (writeGBufferDescriptor points it at one).
+  VkDescriptorSetLayout gbuffer_layout = VK_NULL_HANDLE;
+  VkDescriptorPool gbuffer_pool = VK_NULL_HANDLE;
+  VkDescriptorSet gbuffer_set = VK_NULL_HANDLE;
+  VkSampler gbuffer_sampler = VK_NULL_HANDLE;
+  VkImageView gbuffer_view = VK_NULL_HANDLE;  // what gbuffer_set points at now
   VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
   ~StyleObjects();
 };
@@ -49,6 +60,10 @@ Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& context, Shader
                                                         const std::vector<std::string>& shader_dirs,
                                                         VkDescriptorSetLayout frame_layout, const styles::Style& style,
                                                         VkSampleCountFlagBits samples);
+
+// Points the style's G-buffer set at view (in SHADER_READ_ONLY_OPTIMAL when
+// sampled). The set must not be in use by a pending command buffer.
+void writeGBufferDescriptor(StyleObjects& objects, VkImageView view);
 
 // The preamble a pass's shaders are compiled with.
 std::string passPreamble(const styles::Style& style, const styles::Pass& pass);

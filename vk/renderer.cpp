@@ -43,6 +43,7 @@ struct Renderer::Impl {
   uint32_t next_slot = 0;
   std::unique_ptr<StyleObjects> style;
   std::unique_ptr<Target> target;
+  Image gbuffer_color, gbuffer_depth;  // for styles with target = "gbuffer" passes; sized as the target
   std::vector<uint32_t> edge_lists;     // scratch, reused
   std::vector<uint32_t> edge_list_at;   // per pass: offset, count pairs
 
@@ -52,6 +53,8 @@ struct Renderer::Impl {
     vkDeviceWaitIdle(d);
     style.reset();
     target.reset();
+    gbuffer_color.reset();
+    gbuffer_depth.reset();
     for (Slot& s : slots) {
       if (s.fence) vkDestroyFence(d, s.fence, nullptr);
       if (s.cb) vkFreeCommandBuffers(d, c.commandPool(), 1, &s.cb);
@@ -96,6 +99,67 @@ struct Renderer::Impl {
       RS_VK_TRY(vkAllocateCommandBuffers(c.device(), &ci, &s.cb));
     }
     return Ok{};
+  }
+
+  // The G-buffer images at the target's size when the style draws into
+  // one, and the style's set 2 pointed at them.
+  Status ensureGBuffer(uint32_t width, uint32_t height) {
+    if (!style->style.usesGBuffer()) return Ok{};
+    if (!gbuffer_color.handle() || gbuffer_color.desc().width != width || gbuffer_color.desc().height != height) {
+      vkDeviceWaitIdle(c.device());
+      ImageDesc cd;
+      cd.width = width;
+      cd.height = height;
+      cd.format = kGBufferFormat;
+      cd.usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
+      auto color = Image::create(c, cd);
+      if (!color) return color.error();
+      ImageDesc dd = cd;
+      dd.format = Target::kDepthFormat;
+      dd.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT;
+      auto depth = Image::create(c, dd);
+      if (!depth) return depth.error();
+      gbuffer_color = std::move(*color);
+      gbuffer_depth = std::move(*depth);
+    }
+    // A new image was waited for above, and a new style's set is unused.
+    writeGBufferDescriptor(*style, gbuffer_color.view());
+    return Ok{};
+  }
+
+  // Records the style's target = "gbuffer" passes into the G-buffer (cleared
+  // to w = 0, "no surface") and leaves it ready to be sampled.
+  template <class DrawPass>
+  void recordGBuffer(VkCommandBuffer cb, uint32_t width, uint32_t height, DrawPass&& draw_pass) {
+    transition(cb, gbuffer_color, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+    transition(cb, gbuffer_depth, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL);
+    VkRenderingAttachmentInfo ca{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    ca.imageView = gbuffer_color.view();
+    ca.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    ca.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    ca.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    ca.clearValue.color = {{0, 0, 0, 0}};
+    VkRenderingAttachmentInfo da{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    da.imageView = gbuffer_depth.view();
+    da.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+    da.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    da.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    da.clearValue.depthStencil = {1.0f, 0};
+    VkRenderingInfo ri{VK_STRUCTURE_TYPE_RENDERING_INFO};
+    ri.renderArea = {{0, 0}, {width, height}};
+    ri.layerCount = 1;
+    ri.colorAttachmentCount = 1;
+    ri.pColorAttachments = &ca;
+    ri.pDepthAttachment = &da;
+    c.cmdBeginRendering(cb, &ri);
+    VkViewport viewport{0, float(height), float(width), -float(height), 0, 1};  // the same flip as the image
+    VkRect2D scissor{{0, 0}, {width, height}};
+    vkCmdSetViewport(cb, 0, 1, &viewport);
+    vkCmdSetScissor(cb, 0, 1, &scissor);
+    for (size_t p = 0; p < style->style.passes.size(); ++p)
+      if (style->style.passes[p].target_gbuffer) draw_pass(p);
+    c.cmdEndRendering(cb);
+    transition(cb, gbuffer_color, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
   }
 
   // Which edges each edge pass draws, into one list.
@@ -198,6 +262,7 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
     if (!t) return t.error();
     m.target = std::make_unique<Target>(std::move(*t));
   }
+  if (auto gs = m.ensureGBuffer(width, height); !gs) return gs.error();
   const auto t_upload = Clock::now();
   Slot& slot = m.slots[m.next_slot];
   m.next_slot = (m.next_slot + 1) % m.slots.size();
@@ -284,6 +349,47 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
   begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   RS_VK_TRY(vkBeginCommandBuffer(slot.cb, &begin));
   VkCommandBuffer cb = slot.cb;
+  const VkDescriptorSet sets[3] = {slot.set, m.style->texture_set, m.style->gbuffer_set};
+  uint64_t edges_drawn = 0;
+  auto draw_pass = [&](size_t p) {
+    const styles::Pass& pass = m.style->style.passes[p];
+    VkPipeline pipeline = m.style->pipelines[p];
+    if (!pipeline) return;
+    uint32_t count = 0;
+    VkDeviceSize index_offset = 0;
+    switch (pass.source) {
+      case styles::Source::Triangles: count = uint32_t(g.triangles.size()); index_offset = triangles.offset; break;
+      case styles::Source::Lines: count = uint32_t(g.lines.size()); index_offset = lines.offset; break;
+      case styles::Source::Points: count = uint32_t(g.points.size()); index_offset = points.offset; break;
+      case styles::Source::Edges: count = 2 * m.edge_list_at[2 * p + 1]; break;
+      case styles::Source::Fullscreen: count = 3; break;
+    }
+    if (count == 0) return;
+    vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+    // Set 2 (the G-buffer) only for the passes that sample it, never for
+    // those that draw into it.
+    const uint32_t set_count = m.style->gbuffer_set && !pass.target_gbuffer ? 3 : 2;
+    vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.style->layout, 0, set_count, sets, 0, nullptr);
+    PassPush push;
+    push.edge_offset = m.edge_list_at[2 * p];
+    push.flags = pass.classify_gpu ? 1u : 0u;
+    push.filter = pass.all_edges ? 0xffffffffu : pass.edge_filter;
+    push.repeat = pass.repeat;
+    push.depth_bias = pass.depth_bias;
+    push.pass = uint32_t(p);
+    push.cull = pass.cull == styles::Cull::Back ? 1u : pass.cull == styles::Cull::Front ? 2u : 0u;
+    vkCmdPushConstants(cb, m.style->layout, VK_SHADER_STAGE_ALL_GRAPHICS, 0, sizeof push, &push);
+    const bool indexed = pass.source == styles::Source::Triangles || pass.source == styles::Source::Lines ||
+                         pass.source == styles::Source::Points;
+    if (indexed) {
+      vkCmdBindIndexBuffer(cb, slot.buffer.handle(), index_offset, VK_INDEX_TYPE_UINT32);
+      vkCmdDrawIndexed(cb, count, pass.repeat, 0, 0, 0);
+    } else {
+      vkCmdDraw(cb, count, pass.repeat, 0, 0);
+    }
+    if (pass.source == styles::Source::Edges) edges_drawn += count / 2;
+  };
+  if (m.style->gbuffer_set) m.recordGBuffer(cb, width, height, draw_pass);
   const Target& tg = *m.target;
   const bool msaa = tg.msaa() == 4;
   transition(cb, tg.color(), VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
@@ -322,43 +428,8 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
   VkRect2D scissor{{0, 0}, {width, height}};
   vkCmdSetViewport(cb, 0, 1, &viewport);
   vkCmdSetScissor(cb, 0, 1, &scissor);
-  const VkDescriptorSet sets[2] = {slot.set, m.style->texture_set};
-  uint64_t edges_drawn = 0;
-  for (size_t p = 0; p < m.style->style.passes.size(); ++p) {
-    const styles::Pass& pass = m.style->style.passes[p];
-    VkPipeline pipeline = m.style->pipelines[p];
-    if (!pipeline) continue;
-    uint32_t count = 0;
-    VkDeviceSize index_offset = 0;
-    switch (pass.source) {
-      case styles::Source::Triangles: count = uint32_t(g.triangles.size()); index_offset = triangles.offset; break;
-      case styles::Source::Lines: count = uint32_t(g.lines.size()); index_offset = lines.offset; break;
-      case styles::Source::Points: count = uint32_t(g.points.size()); index_offset = points.offset; break;
-      case styles::Source::Edges: count = 2 * m.edge_list_at[2 * p + 1]; break;
-      case styles::Source::Fullscreen: count = 3; break;
-    }
-    if (count == 0) continue;
-    vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
-    vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.style->layout, 0, 2, sets, 0, nullptr);
-    PassPush push;
-    push.edge_offset = m.edge_list_at[2 * p];
-    push.flags = pass.classify_gpu ? 1u : 0u;
-    push.filter = pass.all_edges ? 0xffffffffu : pass.edge_filter;
-    push.repeat = pass.repeat;
-    push.depth_bias = pass.depth_bias;
-    push.pass = uint32_t(p);
-    push.cull = pass.cull == styles::Cull::Back ? 1u : pass.cull == styles::Cull::Front ? 2u : 0u;
-    vkCmdPushConstants(cb, m.style->layout, VK_SHADER_STAGE_ALL_GRAPHICS, 0, sizeof push, &push);
-    const bool indexed = pass.source == styles::Source::Triangles || pass.source == styles::Source::Lines ||
-                         pass.source == styles::Source::Points;
-    if (indexed) {
-      vkCmdBindIndexBuffer(cb, slot.buffer.handle(), index_offset, VK_INDEX_TYPE_UINT32);
-      vkCmdDrawIndexed(cb, count, pass.repeat, 0, 0, 0);
-    } else {
-      vkCmdDraw(cb, count, pass.repeat, 0, 0);
-    }
-    if (pass.source == styles::Source::Edges) edges_drawn += count / 2;
-  }
+  for (size_t p = 0; p < m.style->style.passes.size(); ++p)
+    if (!m.style->style.passes[p].target_gbuffer) draw_pass(p);
   m.c.cmdEndRendering(cb);
   transition(cb, tg.color(), VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
   tg.recordReadback(cb);
