@@ -94,7 +94,8 @@ void assembleEdges(Frame& f, FrameWork& w, Scratch& sc, const std::vector<Object
   f.edges.resize(total_edges);
   f.edge_faces.resize(total_faces);
   same.resize(total_edges);
-  std::vector<uint32_t> welded_edge(welded.edges.size(), kNone);  // frame edge of each welded edge
+  std::vector<uint32_t>& welded_edge = w.welded_edge;
+  welded_edge.assign(welded.edges.size(), kNone);  // frame edge of each welded edge
   size_t ne = 0, nf = 0, next = 0;
   auto emitWelded = [&](uint64_t below) {
     for (; next < welded.edges.size() && welded.edges[next].location[0] < below; ++next) {

@@ -129,9 +129,12 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
   for (const Batch& b : s.batches) frame_sig = mix64(frame_sig ^ (b.transform + 0x9e3779b97f4a7c15ull));
 
   // Object-space meshes, from the cache or built.
-  std::vector<std::shared_ptr<const Mesh>> held(nr);
-  std::vector<Mesh*> mesh(nr, nullptr);
-  std::vector<uint8_t> hit(nr, 0);
+  std::vector<std::shared_ptr<const Mesh>>& held = w.held;
+  held.assign(nr, nullptr);
+  std::vector<Mesh*>& mesh = w.mesh;
+  mesh.assign(nr, nullptr);
+  std::vector<uint8_t>& hit = w.hit;
+  hit.assign(nr, 0);
   if (cache) {
     bool all = true;
     for (size_t i = 0; i < nr; ++i) {
@@ -202,12 +205,14 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
   // Eye space: every range's locations under its modelview (positions that
   // overflow or are not finite are marked NaN and dropped), and their
   // bounding boxes.
-  std::vector<uint32_t> off(nr + 1, 0);
+  std::vector<uint32_t>& off = w.off;
+  off.assign(nr + 1, 0);
   for (size_t i = 0; i < nr; ++i) off[i + 1] = off[i] + uint32_t(mesh[i]->positions.size());
   const uint32_t nall = off[nr];
   std::vector<D3>& eye = w.eye;  // by range, concatenated; the frame's locations when every range is one to one
   eye.resize(nall);
-  std::vector<RangeEye> re(nr);
+  std::vector<RangeEye>& re = w.re;
+  re.assign(nr, RangeEye{});
   double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   for (size_t i = 0; i < nr; ++i) {
     const auto& mv = s.transforms[ranges[i].transform].modelview;
@@ -288,7 +293,8 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
   const double tolerance = weldTolerance(options.weld_tolerance, lo, hi);
   {
     // Groups: ranges that share a projection and viewport weld together.
-    std::vector<uint32_t> group_first;  // the first range of each group
+    std::vector<uint32_t>& group_first = w.group_first;  // the first range of each group
+    group_first.clear();
     for (size_t i = 0; i < nr; ++i) {
       const Transform& t = s.transforms[ranges[i].transform];
       uint32_t g = 0;
@@ -314,7 +320,8 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
     // the later ones that start before it ends (plus the margin). A range
     // with locations that are not finite in eye space is compared through
     // its finite ones (the others weld with nothing).
-    std::vector<uint32_t> all;
+    std::vector<uint32_t>& all = w.all;
+    all.clear();
     for (size_t i = 0; i < nr; ++i)
       if (!mesh[i]->positions.empty() && re[i].lo[0] <= re[i].hi[0]) all.push_back(uint32_t(i));
     std::sort(all.begin(), all.end(),
@@ -398,14 +405,16 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
   loc_base.resize(nr);
   vert_base.resize(nr);
   tri_base.resize(nr + 1);
-  std::vector<uint32_t> seg_base(nr + 1, 0);
+  std::vector<uint32_t>& seg_base = w.seg_base;
+  seg_base.assign(nr + 1, 0);
   bool any_attributes = false;
   for (size_t i = 0; i < nr; ++i) any_attributes = any_attributes || !mesh[i]->plain;
 
   // The program's normals go to eye space with sign(det) * cofactor: the
   // inverse transpose up to scale, defined for singular matrices too.
   const bool want_normals = needs & kNeedVertexNormals;
-  std::vector<M3> normal_matrix(want_normals ? nr : 0);
+  std::vector<M3>& normal_matrix = w.normal_matrix;
+  normal_matrix.resize(want_normals ? nr : 0);
   for (size_t i = 0; i < normal_matrix.size(); ++i) {
     const M3 mv = upper(s.transforms[ranges[i].transform].modelview);
     normal_matrix[i] = cofactor(mv);
@@ -416,7 +425,8 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
 
   // Vertices and primitives of welded ranges, by (range, local vertex).
   std::vector<uint32_t>& vertex_of = sc.u32c;
-  std::vector<uint32_t> voff(nr + 1, 0);
+  std::vector<uint32_t>& voff = w.voff;
+  voff.assign(nr + 1, 0);
   if (keep_topology) {
     // Only the view changed: the locations move; flags and normals are redone below.
     for (size_t i = 0; i < nr; ++i) loc_base[i] = off[i];
@@ -647,7 +657,8 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
   if (want_normals) {
     KeyMap& normal_ids = sc.map2;
     normal_ids.reset(1024);
-    std::vector<uint32_t> range_of_batch(s.batches.size(), 0);
+    std::vector<uint32_t>& range_of_batch = w.range_of_batch;
+    range_of_batch.assign(s.batches.size(), 0);
     for (size_t i = 0; i < nr; ++i)
       for (uint32_t b = 0; b < ranges[i].batch_count; ++b) range_of_batch[ranges[i].first_batch + b] = uint32_t(i);
     for (size_t v = 0; v < f.vertices.size(); ++v) {
@@ -675,14 +686,22 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
         mesh[i]->fingerprint = objectFingerprint(s, ranges[i]);
         mesh[i]->has_fingerprint = true;
       }
-    std::vector<uint64_t> object_fp(object_count, 0);
+    std::vector<uint64_t>& object_fp = w.object_fp;
+    object_fp.assign(object_count, 0);
     for (size_t i = 0; i < nr; ++i) object_fp[object_of[i]] = mix64(object_fp[object_of[i]] ^ mesh[i]->fingerprint);
-    std::unordered_map<uint64_t, uint32_t> seen;
+    // Identical geometry drawn twice gets two ids, in drawing order: the
+    // objects sorted by (fingerprint, order) number each run of equal
+    // fingerprints (kept arrays: no allocation in a steady frame).
+    std::vector<std::pair<uint64_t, uint32_t>>& order = w.object_order;
+    order.resize(object_count);
+    for (uint32_t o = 0; o < object_count; ++o) order[o] = {object_fp[o], o};
+    std::sort(order.begin(), order.end());
     f.objects.assign(object_count, Object{});
-    for (size_t o = 0; o < object_count; ++o) {
-      // Identical geometry drawn twice gets two ids, in drawing order.
-      f.objects[o].id = mix64(object_fp[o] + seen[object_fp[o]]++ * 0x9e3779b97f4a7c15ull);
-      f.objects[o].cached = true;
+    for (size_t k = 0, repeat = 0; k < order.size(); ++k) {
+      repeat = k > 0 && order[k].first == order[k - 1].first ? repeat + 1 : 0;
+      Object& ob = f.objects[order[k].second];
+      ob.id = mix64(order[k].first + repeat * 0x9e3779b97f4a7c15ull);
+      ob.cached = true;
     }
     for (size_t i = 0; i < nr; ++i) {
       Object& o = f.objects[object_of[i]];
@@ -741,6 +760,8 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
   }
 
   f.cache_hits = hits;
+  if (!keep_topology || f.topology_stamp == 0) f.topology_stamp = ++g_stamp;
+  f.content_signature = cache ? layout_sig : 0;
   if (cache && shortcuts) {
     w.frame = &f;
     w.stamp = ++g_stamp;

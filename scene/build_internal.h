@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <memory>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "scene/build_hooks.h"
@@ -200,6 +201,16 @@ bool proveSeparation(FrameCache::Mesh& m, double d);
 // Adds the edges to a mesh built without them.
 void buildObjectEdges(FrameCache::Mesh& m, EdgeWork& work);
 
+// Per range, from the eye-space pass.
+struct RangeEye {
+  double lo[3], hi[3];
+  double rounding;  // a bound on the rounding error of its eye-space coordinates
+  bool all_finite;  // every location finite and representable in eye space
+  bool affine;      // the modelview's last row is 0 0 0 1
+  uint32_t group;   // ranges of one projection and viewport share a group
+  bool one_to_one;  // welds with nothing: its locations map one to one
+};
+
 // Working memory of one frame, kept from one build to the next: in the
 // FrameCache (so that the next frame built into the same Frame can keep
 // what did not change) or per thread when there is no cache.
@@ -219,6 +230,16 @@ struct FrameWork {
   std::vector<int8_t> facing;           // per triangle: +1 towards the eye, -1 away, 0 edge-on (or not
                                         // computed), kNoNormal: degenerate or zero-area
   std::vector<uint32_t> vertex_index;   // per vertex: its vertex in its batch (for attributes)
+  // buildFrame's per-range and per-batch scratch, kept so that a steady
+  // frame allocates nothing.
+  std::vector<std::shared_ptr<const FrameCache::Mesh>> held;
+  std::vector<FrameCache::Mesh*> mesh;
+  std::vector<uint8_t> hit;
+  std::vector<RangeEye> re;
+  std::vector<M3> normal_matrix;
+  std::vector<uint32_t> off, group_first, all, seg_base, voff, range_of_batch, welded_edge;
+  std::vector<uint64_t> object_fp;
+  std::vector<std::pair<uint64_t, uint32_t>> object_order;
 };
 
 struct FrameCache::Work : FrameWork {};
@@ -259,15 +280,6 @@ void parallelHalves(size_t n, size_t grain, F&& fn) {
   t.join();
 }
 
-// Per range, from the eye-space pass.
-struct RangeEye {
-  double lo[3], hi[3];
-  double rounding;  // a bound on the rounding error of its eye-space coordinates
-  bool all_finite;  // every location finite and representable in eye space
-  bool affine;      // the modelview's last row is 0 0 0 1
-  uint32_t group;   // ranges of one projection and viewport share a group
-  bool one_to_one;  // welds with nothing: its locations map one to one
-};
 
 // Empties the frame but its step times, keeping the sizes of the arrays
 // the steps rewrite in full (assemble.cpp).

@@ -66,6 +66,8 @@ void Frame::clear() {
   objects.clear();
   cache_hits = 0;
   build_stamp = 0;
+  topology_stamp = 0;
+  content_signature = 0;
 }
 
 std::string checkFrame(const Frame& f) {

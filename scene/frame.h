@@ -163,6 +163,18 @@ struct Frame {
   // did. A Frame edited in between must be clear()ed (which resets this)
   // before it is built into again.
   uint64_t build_stamp = 0;
+  // New (unique in the process) whenever buildFrame rebuilds the topology
+  // and attributes (vertices, primitives, edges, colours, texcoords, which
+  // normals a vertex has); the same while a rebuild kept them (only the
+  // matrices changed, or nothing did). What the GPU buffers' resident
+  // geometry is keyed on (scene/gpu.h). 0 after clear().
+  uint64_t topology_stamp = 0;
+  // What the topology was built from when built through a FrameCache: the
+  // objects' content keys, their batch ranges and the needs (0 without a
+  // cache: unknown). Equal signatures and equal topology arrays mean the
+  // same geometry in object space, even where the topology was rebuilt
+  // (objects close enough to weld across are welded again every frame).
+  uint64_t content_signature = 0;
 
   void clear();
 };

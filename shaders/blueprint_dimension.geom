@@ -55,7 +55,7 @@ void stroke(vec2 pa, vec2 pb, vec4 ea, vec4 eb, vec3 eye_a, vec3 eye_b) {
 void main() {
   uint e = rs_v_edge[0];
   if (!rsEdgeSelected(e)) return;
-  RsEdge ed = rs_edges[e];
+  RsEdge ed = rsEdge(e);
   uint b = rs_v_batch[0];
   RsBatch bt = rs_batches[b];
 

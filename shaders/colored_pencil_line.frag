@@ -17,7 +17,7 @@ void main() {
     l.w = min(l.w, 0.5 * max(rsProgramLineWidth(rs_batch), 1.0));
     c = mix(rs_color.rgb, stroke_color.rgb, 0.5);
   } else {
-    vec3 n = rs_edges[rs_edge].n0.xyz;
+    vec3 n = rsEdge(rs_edge).n0.xyz;
     if (dot(n, rsViewDir(rs_eye, rs_batch)) < 0.0) n = -n;
     float shade = mix(lift, 1.0, 0.5 * (n.y + 1.0));
     float q = max(ceil(shade * float(levels) - 1e-4), 1.0) / float(levels);

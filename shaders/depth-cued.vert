@@ -29,7 +29,7 @@ float cueDepth(vec3 eye) { return -eye.z; }
 
 void main() {
   uint e = rsEdgeOfVertex();
-  RsVertex v = rs_vertices[rsEdgeEndVertex(e)];
+  RsVertex v = rsVertex(rsEdgeEndVertex(e));
   uint bi = v.info.x;
 
   uint count = uint(rs_vertices.length());
@@ -38,7 +38,7 @@ void main() {
   float zmin = 1e30, zmax = -1e30;
   for (uint i = 0u; i < samples; ++i) {
     uint k = min(count - 1u, uint((float(i) + 0.5) * float(count) / float(samples)));
-    RsVertex s = rs_vertices[k];
+    RsVertex s = rsVertex(k);
     vec4 c = rs_batches[s.info.x].projection * vec4(s.position.xyz, 1.0);
     if (any(greaterThan(abs(c.xyz), vec3(c.w))) || c.w <= 0.0) continue;
     float d = cueDepth(s.position.xyz);

@@ -7,10 +7,10 @@
 void main() {
 #ifdef RS_SOURCE_EDGES
   uint e = rsEdgeOfVertex();
-  RsVertex v = rs_vertices[rsEdgeEndVertex(e)];
+  RsVertex v = rsVertex(rsEdgeEndVertex(e));
   rs_v_edge = e;
 #else
-  RsVertex v = rs_vertices[gl_VertexIndex];
+  RsVertex v = rsVertex(gl_VertexIndex);
   rs_v_edge = 0xffffffffu;
 #endif
   rs_v_eye = v.position.xyz;

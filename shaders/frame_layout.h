@@ -2,11 +2,19 @@
 // by GLSL (#include "frame_layout.h" with GL_GOOGLE_include_directive).
 // std430 rules: every struct is a multiple of 16 bytes, vec4 members first.
 //
-//   vertices   RsVertex[]   one per Frame vertex
+// Two kinds of data. The geometry (vertices, triangles, edges, lines,
+// points) is in each batch's object space: it stays the same while only the
+// matrices change, so it is uploaded once and stays resident. The view
+// (batches with their matrices, states, edge flags, globals) goes up every
+// frame; shaders/restyle.glsl's rsVertex / rsEdge put the two together.
+//
+//   vertices   RsVertex[]   one per Frame vertex, object space
 //   triangles  uint[3 * n]  vertex indices, the program's winding
 //   edges      RsEdge[]     one per Frame edge: end vertices, the two faces'
-//                           unit eye-space normals (so a geometry shader can
-//                           find silhouettes per view) and the flags
+//                           unit object-space normals (so a geometry shader
+//                           can find silhouettes per view) and their batches
+//   edge_flags uint[n / 4]  per edge, this frame's flags (RS_EDGE_*), a byte
+//                           each, four to a uint (edge e: byte e % 4 of e / 4)
 //   lines      uint[2 * n]  the program's segments; points: uint[n]
 //   batches    RsBatch[]    matrices, viewport and depth range per batch
 //   states     RsState[]    the fixed-function state per Stream state: lights,
@@ -37,22 +45,28 @@ using uint = uint32_t;
 #define RS_EDGE_TWO_FACES 32u
 
 struct RsVertex {
-  vec4 position;  // eye space, w = 1
-  vec4 normal;    // xyz: unit eye-space normal (the program's, else smooth/face); w: 1 when given by the program
+  vec4 position;  // its batch's object space (homogeneous): RsBatch.to_eye takes it to eye space
+  vec4 normal;    // xyz: normal in object space (RsBatch.normal_to_eye takes it to the unit eye-space
+                  // normal: the program's, else smooth/face); w: 1 when given by the program
   vec4 color;     // RGBA; (1, 1, 1, 1) when the program gave none
   vec4 texcoord;  // unit 0
   uvec4 info;     // x: batch, y: object, z: location, w: 0
 };
 
 struct RsEdge {
-  vec4 n0;    // xyz: first face's unit eye-space normal
-  vec4 n1;    // xyz: second face's, oriented consistently with the first
-  uvec4 info; // x, y: end vertices; z: first face (or 0xffffffff); w: flags (RS_EDGE_*)
+  vec4 n0;       // xyz: first face's normal, object space of batch faces.x
+  vec4 n1;       // xyz: second face's (batch faces.y), oriented consistently with the first
+  uvec4 info;    // x, y: end vertices; z: first face (or 0xffffffff); w: flags when the geometry
+                 // was built (this frame's are in edge_flags)
+  uvec4 faces;   // x, y: the batches of the first and second face; z, w: 0
 };
 
 struct RsBatch {
   mat4 modelview;
   mat4 projection;
+  mat4 to_eye;         // object space as the vertex buffer holds it -> eye space: the modelview, or
+                       // the identity where the modelview is singular (its vertices are in eye space)
+  mat4 normal_to_eye;  // upper 3x3: object-space normals -> eye space (inverse transpose of to_eye)
   vec4 viewport;     // x, y, width, height
   vec4 depth_range;  // near, far, 0, 0
   uvec4 info;        // x: state index, y: object, z: primitive (0 points, 1 lines, 2 triangles),
@@ -115,7 +129,7 @@ struct RsGlobals {
 #ifdef __cplusplus
 static_assert(sizeof(RsLight) == 96 && sizeof(RsMaterial) == 80 && sizeof(RsState) == 992, "std430 layout");
 static_assert(sizeof(RsGlobals) == 64, "std140 layout");
-static_assert(sizeof(RsVertex) == 80 && sizeof(RsEdge) == 48 && sizeof(RsBatch) == 176, "std430 layout");
+static_assert(sizeof(RsVertex) == 80 && sizeof(RsEdge) == 64 && sizeof(RsBatch) == 304, "std430 layout");
 }  // namespace restyle::gpu
 #endif
 #endif

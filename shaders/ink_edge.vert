@@ -20,10 +20,10 @@
 void main() {
 #ifdef RS_SOURCE_EDGES
   uint e = rsEdgeOfVertex();
-  RsVertex v = rs_vertices[rsEdgeEndVertex(e)];
+  RsVertex v = rsVertex(rsEdgeEndVertex(e));
   rs_v_edge = e;
 #else
-  RsVertex v = rs_vertices[gl_VertexIndex];
+  RsVertex v = rsVertex(gl_VertexIndex);
   rs_v_edge = 0xffffffffu;
 #endif
   uint bi = v.info.x;

@@ -82,7 +82,7 @@ void main() {
   float w = rsProgramLineWidth(rs_v_batch[0]);
 #ifdef RS_SOURCE_EDGES
   if (!rsEdgeSelected(e)) return;
-  eflags = rs_edges[e].info.w;
+  eflags = rsEdgeFlags(e);
   if ((rs_pass.flags & 1u) != 0u && rsSilhouetteGpu(e)) eflags |= RS_EDGE_SILHOUETTE;
   w = line_width * px_scale;
 #ifdef crease_width

@@ -31,7 +31,7 @@ void main() {
   uint flags = RS_EDGE_DRAWN;
 #ifdef RS_SOURCE_EDGES
   if (!rsEdgeSelected(e)) return;
-  flags = rs_edges[e].info.w;
+  flags = rsEdgeFlags(e);
   if ((rs_pass.flags & 1u) != 0u && rsSilhouetteGpu(e)) flags |= RS_EDGE_SILHOUETTE;
 #endif
   vec4 a = gl_in[0].gl_Position, b = gl_in[1].gl_Position;

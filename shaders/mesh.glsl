@@ -31,7 +31,8 @@ layout(location = 11) RS_VARYING vec3 rs_object_position;
 
 #ifdef RS_STAGE_VERTEX
 void main() {
-  RsVertex v = rs_vertices[gl_VertexIndex];
+  RsVertex raw = rs_vertices[gl_VertexIndex];
+  RsVertex v = rsVertex(gl_VertexIndex);
   uint b = v.info.x;
   rs_eye = v.position.xyz;
   rs_normal = v.normal.xyz;
@@ -53,7 +54,9 @@ void main() {
   rs_lit_back_flat = rs_lit_back;
 #endif
 #ifdef RS_OBJECT_SPACE
-  rs_object_position = (inverse(rs_batches[b].modelview) * vec4(v.position.xyz, 1.0)).xyz;
+  // The buffer's own object space (eye space under a singular modelview,
+  // where GL's object space has no inverse either).
+  rs_object_position = raw.position.xyz / raw.position.w;
 #endif
 }
 #endif

@@ -29,6 +29,7 @@ layout(set = 0, binding = 3, std430) readonly buffer RsBatches { RsBatch rs_batc
 layout(set = 0, binding = 4, std430) readonly buffer RsStates { RsState rs_states[]; };
 layout(set = 0, binding = 5, std430) readonly buffer RsEdges { RsEdge rs_edges[]; };
 layout(set = 0, binding = 6, std430) readonly buffer RsEdgeList { uint rs_edge_list[]; };
+layout(set = 0, binding = 7, std430) readonly buffer RsEdgeFlags { uint rs_frame_edge_flags[]; };
 layout(push_constant) uniform RsPassBlock {
   uint edge_offset;  // this pass's first entry in rs_edge_list
   uint flags;        // bit 0: the GPU decides silhouettes
@@ -50,6 +51,38 @@ layout(set = 2, binding = 0) uniform sampler2D rsGBuffer;
 #endif
 
 const float RS_PI = 3.14159265358979;
+
+// The geometry buffers hold object space (it stays resident while only the
+// matrices change, frame_layout.h); these put it in eye space with this
+// frame's matrices of the vertex's (or face's) batch. Read vertices and
+// edges through them, not from rs_vertices / rs_edges directly.
+vec3 rsEyePosition(RsVertex raw) {
+  vec4 e = rs_batches[raw.info.x].to_eye * raw.position;
+  return e.xyz / e.w;
+}
+// A unit eye-space normal from an object-space one of batch b (zero stays zero).
+vec3 rsEyeNormal(vec3 n, uint b) {
+  vec3 e = mat3(rs_batches[b].normal_to_eye) * n;
+  float l = dot(e, e);
+  return l > 0.0 ? e * inversesqrt(l) : vec3(0.0);
+}
+// Vertex i with its position (w = 1) and normal in eye space, as in the Frame.
+RsVertex rsVertex(uint i) {
+  RsVertex v = rs_vertices[i];
+  v.position = vec4(rsEyePosition(v), 1.0);
+  v.normal.xyz = rsEyeNormal(v.normal.xyz, v.info.x);
+  return v;
+}
+// This frame's RS_EDGE_* flags of edge e.
+uint rsEdgeFlags(uint e) { return (rs_frame_edge_flags[e >> 2] >> (8u * (e & 3u))) & 0xffu; }
+// Edge e with its faces' normals in eye space and this frame's flags.
+RsEdge rsEdge(uint e) {
+  RsEdge ed = rs_edges[e];
+  ed.n0.xyz = rsEyeNormal(ed.n0.xyz, ed.faces.x);
+  ed.n1.xyz = rsEyeNormal(ed.n1.xyz, ed.faces.y);
+  ed.info.w = rsEdgeFlags(e);
+  return ed;
+}
 
 // Integer hash (lowbias32) and a float in [0, 1) from it.
 uint rsHash(uint x) {
@@ -244,17 +277,17 @@ bool rsLineQuad(vec4 rs_a, vec4 rs_b, float rs_ca[6], float rs_cb[6], float rs_w
 // The GPU's silhouette decision for edge e: its two faces' normals in this
 // view face opposite ways.
 bool rsSilhouetteGpu(uint e) {
-  RsEdge ed = rs_edges[e];
-  if ((ed.info.w & RS_EDGE_TWO_FACES) == 0u) return false;
+  if ((rsEdgeFlags(e) & RS_EDGE_TWO_FACES) == 0u) return false;
+  RsEdge ed = rsEdge(e);
   RsVertex v = rs_vertices[ed.info.x];
-  vec3 view = rsViewDir(v.position.xyz, v.info.x);
+  vec3 view = rsViewDir(rsEyePosition(v), v.info.x);
   return dot(ed.n0.xyz, view) * dot(ed.n1.xyz, view) < 0.0;
 }
 
 // Whether an edge pass draws edge e: its CPU flags match the filter, or the
 // GPU decides it is a silhouette when asked to.
 bool rsEdgeSelected(uint e) {
-  uint flags = rs_edges[e].info.w;
+  uint flags = rsEdgeFlags(e);
   if ((rs_pass.flags & 1u) == 0u) return (flags & rs_pass.edge_filter) != 0u;
   if ((flags & rs_pass.edge_filter & ~RS_EDGE_SILHOUETTE) != 0u) return true;
   return (rs_pass.edge_filter & RS_EDGE_SILHOUETTE) != 0u && rsSilhouetteGpu(e);

@@ -17,7 +17,7 @@
 layout(location = 5) out float rs_v_g;
 
 void main() {
-  RsVertex v = rs_vertices[gl_VertexIndex];
+  RsVertex v = rsVertex(gl_VertexIndex);  // eye space (restyle.glsl)
   uint bi = v.info.x;
   vec3 p = v.position.xyz;
   // The normal may be unnormalised after interpolation by the program; only

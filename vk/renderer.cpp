@@ -16,12 +16,30 @@ double msSince(Clock::time_point t) { return std::chrono::duration<double, std::
 
 // Set 0 bindings (shaders/restyle.glsl).
 enum Binding : uint32_t {
-  kGlobals = 0, kParams, kVertices, kBatches, kStates, kEdges, kEdgeList, kBindingCount,
+  kGlobals = 0, kParams, kVertices, kBatches, kStates, kEdges, kEdgeList, kEdgeFlags, kBindingCount,
 };
 
-// Index and storage sections of one frame, in one host-visible buffer.
+// Index and storage sections, several to a host-visible buffer.
 struct Section {
   VkDeviceSize offset = 0, size = 0;
+};
+
+// Lays sections out one after the other at the device's alignment.
+struct Layout {
+  VkDeviceSize align = 16, cursor = 0;
+  Section place(VkDeviceSize bytes) {
+    Section s{cursor, std::max<VkDeviceSize>(bytes, 16)};
+    cursor = (cursor + s.size + align - 1) / align * align;
+    return s;
+  }
+};
+
+// A buffer whose contents stay from frame to frame, rewritten only when
+// they change: render() waits for its frame before it returns, so no frame
+// in flight reads it then.
+struct Resident {
+  Buffer buffer;
+  uint64_t version = 0;  // what it holds (0: nothing)
 };
 
 struct Slot {
@@ -46,6 +64,14 @@ struct Renderer::Impl {
   Image gbuffer_color, gbuffer_depth;  // for styles with target = "gbuffer" passes; sized as the target
   std::vector<uint32_t> edge_lists;     // scratch, reused
   std::vector<uint32_t> edge_list_at;   // per pass: offset, count pairs
+  // The geometry (vertices, edges, triangles, lines, points), resident
+  // while GpuBuffers::geometry_version stays; the edge flags and lists,
+  // resident while they do not change (last_flags / last_lists: what the
+  // buffer holds).
+  Resident geometry, edge_view;
+  Section g_vertices, g_edges, g_triangles, g_lines, g_points, v_flags, v_lists;
+  std::vector<uint8_t> last_flags;
+  std::vector<uint32_t> last_lists;
 
   Impl(Context& context, ShaderCompiler& comp) : c(context), compiler(comp) {}
   ~Impl() {
@@ -60,6 +86,8 @@ struct Renderer::Impl {
       if (s.cb) vkFreeCommandBuffers(d, c.commandPool(), 1, &s.cb);
       s.buffer.reset();
     }
+    geometry.buffer.reset();
+    edge_view.buffer.reset();
     if (pool) vkDestroyDescriptorPool(d, pool, nullptr);
     if (frame_layout) vkDestroyDescriptorSetLayout(d, frame_layout, nullptr);
   }
@@ -77,7 +105,7 @@ struct Renderer::Impl {
     li.pBindings = b.data();
     RS_VK_TRY(vkCreateDescriptorSetLayout(c.device(), &li, nullptr, &frame_layout));
     const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2 * uint32_t(slots.size())},
-                                           {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 5 * uint32_t(slots.size())}};
+                                           {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 6 * uint32_t(slots.size())}};
     VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pi.maxSets = uint32_t(slots.size());
     pi.poolSizeCount = 2;
@@ -162,6 +190,19 @@ struct Renderer::Impl {
     transition(cb, gbuffer_color, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
   }
 
+  // Makes r's buffer hold at least bytes; a new buffer holds nothing.
+  Status reserve(Resident& r, VkDeviceSize bytes, RenderStats* stats) {
+    if (r.buffer.handle() && r.buffer.size() >= bytes) return Ok{};
+    // With headroom, so a slowly growing scene does not reallocate every frame.
+    auto b = Buffer::create(c, bytes + bytes / 2,
+                            VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT, true);
+    if (!b) return b.error();
+    r.buffer = std::move(*b);
+    r.version = 0;
+    if (stats) stats->ring_grew = true;
+    return Ok{};
+  }
+
   // Which edges each edge pass draws, into one list.
   void buildEdgeLists(const scene::GpuBuffers& g) {
     edge_lists.clear();
@@ -172,8 +213,8 @@ struct Renderer::Impl {
       edge_list_at[2 * p] = uint32_t(edge_lists.size());
       const uint32_t filter = pass.classify_gpu ? pass.edge_filter & ~uint32_t(RS_EDGE_SILHOUETTE) : pass.edge_filter;
       const bool gpu_silhouettes = pass.classify_gpu && (pass.edge_filter & RS_EDGE_SILHOUETTE);
-      for (uint32_t e = 0; e < g.edges.size(); ++e) {
-        const uint32_t flags = g.edges[e].info.w;
+      for (uint32_t e = 0; e < g.edge_flags.size(); ++e) {
+        const uint32_t flags = g.edge_flags[e];
         if (pass.all_edges || (flags & filter) || (gpu_silhouettes && (flags & RS_EDGE_TWO_FACES)))
           edge_lists.push_back(e);
       }
@@ -269,39 +310,75 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
   RS_VK_TRY(vkWaitForFences(d, 1, &slot.fence, VK_TRUE, UINT64_MAX));
   m.buildEdgeLists(g);
 
-  // Lay the sections out and grow the slot's buffer when they do not fit.
+  // The device's alignment for every section.
   const auto& limits = m.c.properties().limits;
   const VkDeviceSize align = std::max<VkDeviceSize>(
       {16, limits.minStorageBufferOffsetAlignment, limits.minUniformBufferOffsetAlignment});
-  VkDeviceSize cursor = 0;
-  auto place = [&](VkDeviceSize bytes) {
-    Section s{cursor, std::max<VkDeviceSize>(bytes, 16)};
-    cursor = (cursor + s.size + align - 1) / align * align;
-    return s;
-  };
+  uint64_t uploaded = 0, reused = 0;
+
+  // The geometry: uploaded when it changed (or its buffer had to grow),
+  // else it stays as it is.
+  if (m.geometry.version != g.geometry_version || !m.geometry.buffer.handle()) {
+    Layout lay{align};
+    m.g_vertices = lay.place(g.vertices.size() * sizeof(gpu::RsVertex));
+    m.g_edges = lay.place(g.edges.size() * sizeof(gpu::RsEdge));
+    m.g_triangles = lay.place(g.triangles.size() * 4);
+    m.g_lines = lay.place(g.lines.size() * 4);
+    m.g_points = lay.place(g.points.size() * 4);
+    if (auto r = m.reserve(m.geometry, lay.cursor, stats); !r) return r.error();
+    uint8_t* base = static_cast<uint8_t*>(m.geometry.buffer.mapped());
+    auto put = [&](const Section& sec, const void* data, size_t bytes) {
+      if (bytes) std::memcpy(base + sec.offset, data, bytes);
+      uploaded += bytes;
+    };
+    put(m.g_vertices, g.vertices.data(), g.vertices.size() * sizeof(gpu::RsVertex));
+    put(m.g_edges, g.edges.data(), g.edges.size() * sizeof(gpu::RsEdge));
+    put(m.g_triangles, g.triangles.data(), g.triangles.size() * 4);
+    put(m.g_lines, g.lines.data(), g.lines.size() * 4);
+    put(m.g_points, g.points.data(), g.points.size() * 4);
+    m.geometry.version = g.geometry_version;
+  } else {
+    reused += 5;
+  }
+
+  // The edge flags and lists: they change with the view (silhouettes) but
+  // mostly stay; uploaded when they differ from what the buffer holds.
+  if (!m.edge_view.buffer.handle() || m.edge_view.version == 0 || m.last_flags != g.edge_flags ||
+      m.last_lists != m.edge_lists) {
+    Layout lay{align};
+    m.v_flags = lay.place((g.edge_flags.size() + 3) / 4 * 4);
+    m.v_lists = lay.place(m.edge_lists.size() * 4);
+    if (auto r = m.reserve(m.edge_view, lay.cursor, stats); !r) return r.error();
+    uint8_t* base = static_cast<uint8_t*>(m.edge_view.buffer.mapped());
+    if (!g.edge_flags.empty()) std::memcpy(base + m.v_flags.offset, g.edge_flags.data(), g.edge_flags.size());
+    if (!m.edge_lists.empty()) std::memcpy(base + m.v_lists.offset, m.edge_lists.data(), m.edge_lists.size() * 4);
+    uploaded += g.edge_flags.size() + m.edge_lists.size() * 4;
+    // assign() keeps the vectors' memory once they are large enough.
+    m.last_flags.assign(g.edge_flags.begin(), g.edge_flags.end());
+    m.last_lists.assign(m.edge_lists.begin(), m.edge_lists.end());
+    m.edge_view.version = 1;
+  } else {
+    reused += 2;
+  }
+
+  // The view of this frame, into the slot: globals, params, matrices, states.
+  Layout lay{align};
   const size_t param_slots = std::max<size_t>(1, m.style->params.size());
-  const Section globals = place(sizeof(gpu::RsGlobals));
-  const Section params = place(param_slots * 16);
-  const Section vertices = place(g.vertices.size() * sizeof(gpu::RsVertex));
-  const Section batches = place(g.batches.size() * sizeof(gpu::RsBatch));
-  const Section states = place(g.states.size() * sizeof(gpu::RsState));
-  const Section edges = place(g.edges.size() * sizeof(gpu::RsEdge));
-  const Section edge_list = place(m.edge_lists.size() * 4);
-  const Section triangles = place(g.triangles.size() * 4);
-  const Section lines = place(g.lines.size() * 4);
-  const Section points = place(g.points.size() * 4);
-  if (!slot.buffer.handle() || slot.buffer.size() < cursor) {
-    // Grow with headroom so a slowly growing scene does not reallocate every frame.
-    auto b = Buffer::create(m.c, cursor + cursor / 2,
-                            VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
-                            true);
+  const Section globals = lay.place(sizeof(gpu::RsGlobals));
+  const Section params = lay.place(param_slots * 16);
+  const Section batches = lay.place(g.batches.size() * sizeof(gpu::RsBatch));
+  const Section states = lay.place(g.states.size() * sizeof(gpu::RsState));
+  if (!slot.buffer.handle() || slot.buffer.size() < lay.cursor) {
+    auto b = Buffer::create(m.c, lay.cursor + lay.cursor / 2,
+                            VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
     if (!b) return b.error();
     slot.buffer = std::move(*b);
     if (stats) stats->ring_grew = true;
   }
   uint8_t* base = static_cast<uint8_t*>(slot.buffer.mapped());
-  auto copy = [&](const Section& s, const void* data, size_t bytes) {
-    if (bytes) std::memcpy(base + s.offset, data, bytes);
+  auto copy = [&](const Section& sec, const void* data, size_t bytes) {
+    if (bytes) std::memcpy(base + sec.offset, data, bytes);
+    uploaded += bytes;
   };
   gpu::RsGlobals gl{};
   gl.target = {float(width), float(height), 1.0f / float(width), 1.0f / float(height)};
@@ -318,20 +395,18 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
   gl.time = {float(settings.time), float(settings.frame), 0, 0};
   copy(globals, &gl, sizeof gl);
   copy(params, m.style->params.data(), m.style->params.size() * 16);
-  copy(vertices, g.vertices.data(), g.vertices.size() * sizeof(gpu::RsVertex));
   copy(batches, g.batches.data(), g.batches.size() * sizeof(gpu::RsBatch));
   copy(states, g.states.data(), g.states.size() * sizeof(gpu::RsState));
-  copy(edges, g.edges.data(), g.edges.size() * sizeof(gpu::RsEdge));
-  copy(edge_list, m.edge_lists.data(), m.edge_lists.size() * 4);
-  copy(triangles, g.triangles.data(), g.triangles.size() * 4);
-  copy(lines, g.lines.data(), g.lines.size() * 4);
-  copy(points, g.points.data(), g.points.size() * 4);
 
-  const Section* bound[kBindingCount] = {&globals, &params, &vertices, &batches, &states, &edges, &edge_list};
+  const VkBuffer frame_buffer = slot.buffer.handle(), geometry = m.geometry.buffer.handle(),
+                 edge_view = m.edge_view.buffer.handle();
+  const std::pair<VkBuffer, const Section*> bound[kBindingCount] = {
+      {frame_buffer, &globals}, {frame_buffer, &params}, {geometry, &m.g_vertices}, {frame_buffer, &batches},
+      {frame_buffer, &states},  {geometry, &m.g_edges},  {edge_view, &m.v_lists},   {edge_view, &m.v_flags}};
   std::array<VkDescriptorBufferInfo, kBindingCount> bi{};
   std::array<VkWriteDescriptorSet, kBindingCount> writes{};
   for (uint32_t i = 0; i < kBindingCount; ++i) {
-    bi[i] = {slot.buffer.handle(), bound[i]->offset, bound[i]->size};
+    bi[i] = {bound[i].first, bound[i].second->offset, bound[i].second->size};
     writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     writes[i].dstSet = slot.set;
     writes[i].dstBinding = i;
@@ -340,7 +415,11 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
     writes[i].pBufferInfo = &bi[i];
   }
   vkUpdateDescriptorSets(d, kBindingCount, writes.data(), 0, nullptr);
-  if (stats) stats->upload_ms = msSince(t_upload);
+  if (stats) {
+    stats->upload_ms = msSince(t_upload);
+    stats->bytes_uploaded = uploaded;
+    stats->buffers_reused = reused;
+  }
 
   const auto t_draw = Clock::now();
   RS_VK_TRY(vkResetFences(d, 1, &slot.fence));
@@ -358,9 +437,9 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
     uint32_t count = 0;
     VkDeviceSize index_offset = 0;
     switch (pass.source) {
-      case styles::Source::Triangles: count = uint32_t(g.triangles.size()); index_offset = triangles.offset; break;
-      case styles::Source::Lines: count = uint32_t(g.lines.size()); index_offset = lines.offset; break;
-      case styles::Source::Points: count = uint32_t(g.points.size()); index_offset = points.offset; break;
+      case styles::Source::Triangles: count = uint32_t(g.triangles.size()); index_offset = m.g_triangles.offset; break;
+      case styles::Source::Lines: count = uint32_t(g.lines.size()); index_offset = m.g_lines.offset; break;
+      case styles::Source::Points: count = uint32_t(g.points.size()); index_offset = m.g_points.offset; break;
       case styles::Source::Edges: count = 2 * m.edge_list_at[2 * p + 1]; break;
       case styles::Source::Fullscreen: count = 3; break;
     }
@@ -382,7 +461,7 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
     const bool indexed = pass.source == styles::Source::Triangles || pass.source == styles::Source::Lines ||
                          pass.source == styles::Source::Points;
     if (indexed) {
-      vkCmdBindIndexBuffer(cb, slot.buffer.handle(), index_offset, VK_INDEX_TYPE_UINT32);
+      vkCmdBindIndexBuffer(cb, geometry, index_offset, VK_INDEX_TYPE_UINT32);
       vkCmdDrawIndexed(cb, count, pass.repeat, 0, 0, 0);
     } else {
       vkCmdDraw(cb, count, pass.repeat, 0, 0);

@@ -7,8 +7,11 @@
 // viewport and depth range are applied in the vertex shader, so HUDs,
 // weapons and skies drawn with their own projection stay where the program
 // put them. The GL -> Vulkan vertical flip is done once, by a negative
-// viewport height. Frame data goes through a ring of host-visible buffers
-// that only grows (no allocation per frame in the steady state).
+// viewport height. The geometry (object space) stays resident in a
+// host-visible buffer while GpuBuffers::geometry_version stays, the edge
+// flags and lists while they do not change; the per-frame view (matrices,
+// states, globals, params) goes through a ring of host-visible buffers.
+// Every buffer only grows (no allocation per frame in the steady state).
 #pragma once
 
 #include <memory>
@@ -34,7 +37,13 @@ struct RenderSettings {
 struct RenderStats {
   double upload_ms = 0, draw_ms = 0, readback_ms = 0;
   uint64_t edges_drawn = 0;  // edges sent to the edge passes, all passes together
-  bool ring_grew = false;    // this frame's ring slot had to be reallocated
+  bool ring_grew = false;    // this frame's ring slot (or a resident buffer) had to be reallocated
+  // Bytes written for the device this frame: the geometry only when it
+  // changed (GpuBuffers::geometry_version), the edge flags and lists only
+  // when they differ from the last frame's, the matrices, states, globals
+  // and params always.
+  uint64_t bytes_uploaded = 0;
+  uint64_t buffers_reused = 0;  // resident sections left as they were (5 geometry, 2 edge view)
 };
 
 class Renderer {

@@ -38,6 +38,7 @@ Result<std::unique_ptr<Restyler>> Restyler::create(const RestylerOptions& option
   std::unique_ptr<Restyler> r(new Restyler());
   r->options_ = options;
   r->cache_ = scene::FrameCache(options.cache_bytes);
+  r->buffers_.keep_geometry = options.resident_geometry;
   auto context = Context::create(options.device);
   if (!context) return context.error();
   r->context_ = std::move(*context);
@@ -61,6 +62,13 @@ bool Restyler::setStyle(const std::string& name_or_path, std::string& error) {
     return false;
   }
   return renderer_->setStyle(style, error);
+}
+
+void Restyler::resetCache() {
+  cache_.clear();
+  frame_.clear();
+  buffers_ = scene::GpuBuffers{};
+  buffers_.keep_geometry = options_.resident_geometry;
 }
 
 Status Restyler::render(const scene::Stream& stream, const RenderSettings& settings, Pixels& pixels, FrameTimes* times) {

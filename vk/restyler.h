@@ -19,6 +19,10 @@ struct RestylerOptions {
   double crease_degrees = 60.0;
   double weld_tolerance = 1e-6;
   size_t cache_bytes = size_t(256) << 20;
+  // Keep the geometry resident on the device while only the matrices
+  // change (GpuBuffers::keep_geometry); false rebuilds and uploads it every
+  // frame (for measuring).
+  bool resident_geometry = true;
 };
 
 struct FrameTimes {
@@ -42,6 +46,11 @@ class Restyler {
   // Rebuilds stream as a Frame with the style's needs and draws it.
   Status render(const scene::Stream& stream, const RenderSettings& settings, Pixels& pixels, FrameTimes* times = nullptr);
   const scene::Frame& frame() const { return frame_; }
+  const scene::GpuBuffers& buffers() const { return buffers_; }
+  // Forgets every cached mesh, the last frame and its GPU buffers: the next
+  // render builds and uploads everything from scratch (tests compare the
+  // two paths).
+  void resetCache();
 
  private:
   Restyler() = default;

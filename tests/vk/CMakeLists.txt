@@ -14,6 +14,13 @@ target_compile_definitions(restyle_render_tests PRIVATE RESTYLE_SOURCE_DIR="${CM
                            RESTYLE_BINARY_DIR="${CMAKE_BINARY_DIR}")
 gtest_discover_tests(restyle_render_tests PROPERTIES ENVIRONMENT "${RESTYLE_TEST_ENV}" DISCOVERY_TIMEOUT 60)
 
+# ---- steady-state allocations: the render path allocates nothing per frame ----
+# Its own binary: it replaces the global operator new / delete to count.
+add_executable(restyle_alloc_tests alloc_test.cpp)
+target_link_libraries(restyle_alloc_tests PRIVATE restyle_vk restyle_warnings GTest::gtest_main)
+target_compile_definitions(restyle_alloc_tests PRIVATE RESTYLE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(restyle_alloc_tests PROPERTIES ENVIRONMENT "${RESTYLE_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+
 # ---- silhouette methods: smooth silhouettes, image-space edges, their style keys ----
 add_executable(restyle_silhouette_methods_tests silhouette_methods_test.cpp ${CMAKE_SOURCE_DIR}/tests/unit/frame_testing.cpp)
 target_link_libraries(restyle_silhouette_methods_tests PRIVATE restyle_vk restyle_warnings GTest::gtest_main)

@@ -10,6 +10,7 @@
 
 #include <dlfcn.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -306,4 +307,56 @@ TEST_F(Render, GpuSilhouettesMatchTheCpuClassification) {
   fs::remove_all(dir);
 }
 
+// Geometry that did not change stays resident: drawing the same frame
+// again, or the frame with only its modelviews changed (the camera turned),
+// uploads only the per-frame view (matrices, states, edge flags), and the
+// image is the one a from-scratch build and upload of that frame draws.
+TEST_F(Render, UnchangedGeometryIsNotUploadedAgain) {
+  const Stream s = loadScene("demo");
+  // The camera turned by 20 degrees about y and moved: R * modelview.
+  Stream turned = s;
+  const float c = std::cos(0.35f), sn = std::sin(0.35f);
+  const std::array<float, 16> r = {c, 0, -sn, 0, 0, 1, 0, 0, sn, 0, c, 0, 0.3f, 0, -0.5f, 1};
+  for (auto& t : turned.transforms) {
+    std::array<float, 16> m{};
+    for (int col = 0; col < 4; ++col)
+      for (int row = 0; row < 4; ++row)
+        for (int k = 0; k < 4; ++k) m[4 * col + row] += r[4 * k + row] * t.modelview[4 * col + k];
+    t.modelview = m;
+  }
+  vk::RenderSettings settings;
+  settings.width = 160;
+  settings.height = 120;
+  for (const char* style : {"toon", "colored-pencil", "blueprint", "hatching", "passthrough"}) {
+    SCOPED_TRACE(style);
+    std::string error;
+    ASSERT_TRUE(restyler_->setStyle(style, error)) << error;
+    restyler_->resetCache();
+    vk::Pixels first, again, moved, fresh;
+    vk::FrameTimes t0, t1, t2, t3;
+    ASSERT_TRUE(restyler_->render(s, settings, first, &t0));
+    ASSERT_TRUE(restyler_->render(s, settings, again, &t1));
+    ASSERT_TRUE(restyler_->render(turned, settings, moved, &t2));
+    EXPECT_GT(t0.render.bytes_uploaded, 100000u) << "the gears' geometry goes up once";
+    EXPECT_LT(double(t1.render.bytes_uploaded), 0.05 * double(t0.render.bytes_uploaded));
+    EXPECT_LT(double(t2.render.bytes_uploaded), 0.05 * double(t0.render.bytes_uploaded));
+    EXPECT_GE(t1.render.buffers_reused, 5u);
+    EXPECT_GE(t2.render.buffers_reused, 5u) << "only the modelviews changed: the geometry stays";
+    EXPECT_FALSE(restyler_->buffers().geometry_rebuilt);
+    EXPECT_EQ(first.rgba, again.rgba);
+    restyler_->resetCache();
+    ASSERT_TRUE(restyler_->render(turned, settings, fresh, &t3));
+    EXPECT_TRUE(restyler_->buffers().geometry_rebuilt);
+    EXPECT_GE(double(t3.render.bytes_uploaded), 0.9 * double(t0.render.bytes_uploaded));
+    // The same up to float rounding (object space is reached from each
+    // frame's eye space, and hatching or pencil grain thresholds may flip
+    // a pixel on it): far within the goldens' tolerance.
+    const auto d = restyle::testing::compareImages(moved, fresh, kChannelThreshold);
+    EXPECT_LE(double(d.differing), 0.001 * 160 * 120) << d.differing << " pixels differ from a fresh build";
+    // And the camera did turn (the comparison above could not pass with the
+    // old matrices).
+    const auto turned_away = restyle::testing::compareImages(first, moved, 8);
+    EXPECT_GT(double(turned_away.differing), 0.02 * 160 * 120);
+  }
+}
 }  // namespace
