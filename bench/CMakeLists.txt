@@ -39,3 +39,16 @@ target_compile_definitions(restyle_bench_needs PRIVATE RESTYLE_SOURCE_DIR="${CMA
 add_executable(restyle_bench_silhouette silhouette.cpp ${CMAKE_SOURCE_DIR}/tests/unit/frame_testing.cpp)
 target_link_libraries(restyle_bench_silhouette PRIVATE restyle_vk restyle_warnings)
 target_compile_definitions(restyle_bench_silhouette PRIVATE RESTYLE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# Vector art against gl2ps (issue 7): file size, time and line segments of
+# restyle export's SVG/PDF and gl2ps's (GL feedback in an OSMesa context).
+# OSMesa is linked before gl2ps so that gl2ps's GL calls bind to OSMesa's
+# GL, not to the GLVND libGL it was linked with (no GLX context here).
+find_library(RESTYLE_GL2PS gl2ps)
+if(RESTYLE_GL2PS)
+  add_executable(restyle_bench_vector vector_vs_gl2ps.cpp)
+  target_link_libraries(restyle_bench_vector PRIVATE restyle_export PkgConfig::OSMESA ${RESTYLE_GL2PS} restyle_warnings)
+  target_compile_definitions(restyle_bench_vector PRIVATE RESTYLE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+else()
+  message(WARNING "gl2ps not found (libgl2ps-dev): restyle_bench_vector is not built")
+endif()

@@ -28,8 +28,8 @@ cd "$(dirname "$0")/.."
 
 # In running order, with the expected minutes of the full run (the whole
 # run is meant to take 12-16 minutes on a 2-core machine).
-SECTIONS=(overhead reconstruct render weld stability needs)
-declare -A MINUTES=([overhead]=6.5 [reconstruct]=2.5 [render]=1.5 [weld]=0.5 [stability]=0.2 [needs]=0.3)
+SECTIONS=(overhead reconstruct render weld silhouette stability needs vector)
+declare -A MINUTES=([overhead]=6.5 [reconstruct]=2.5 [render]=1.5 [weld]=0.3 [silhouette]=1.5 [stability]=0.2 [needs]=0.3 [vector]=0.3)
 
 out=docs/performance.md
 plots=docs/plots
@@ -224,6 +224,40 @@ DOC
   built restyle_bench_weld && measure $cmd
 }
 
+section_silhouette() {
+  local reps=9 extra=""
+  ((quick)) && reps=1 extra=" --quick --warmup 1"
+  local cmd="$bin/restyle_bench_silhouette --reps $reps --plots $plots$extra"
+  cat <<DOC
+## Silhouettes: error against run time
+
+Command: \`${cmd}\` (bench/silhouette.cpp; the styles are
+bench/styles/silhouette-*.toml).
+
+Every silhouette method restyle has, drawing only silhouettes (black 1 px
+lines on white, 640×480): mesh-edge silhouettes flagged on the CPU
+(\`classify = "cpu"\`) and decided in the geometry shader
+(\`classify = "gpu"\`), smooth silhouettes interpolated inside triangles
+from n·v at the vertices (Hertzmann & Zorin 2000, \`silhouettes = "smooth"\`)
+and image-space edges from the depth and normal jumps of a G-buffer
+(\`target = "gbuffer"\` + image_edges.frag; its time includes the G-buffer
+pass). A sphere and a torus tessellated at 8×6 up to 256×192 segments, with
+exact vertex normals, under one perspective camera; each image is compared
+with the true silhouette of the smooth shape (the sphere's tangent circle;
+the torus's n·v = 0 solved densely on the exact torus, kept where a ray from
+the eye reaches it first): distance from each drawn pixel to it (mean and
+95th percentile) and the share of it within 1.5 px of a drawn pixel. Times
+are medians of Restyler::render per frame, all methods side by side, the
+pose turned a little every other frame.
+
+![mean distance against time per frame](${plots_rel}/silhouette-error.png)
+
+![coverage against resolution](${plots_rel}/silhouette-coverage.png)
+
+DOC
+  built restyle_bench_silhouette && measure $cmd
+}
+
 section_stability() {
   local cmd="$bin/restyle_bench_stability"
   cat <<DOC
@@ -259,6 +293,27 @@ FrameCache, as in a running program).
 
 DOC
   built restyle_bench_needs && measure $cmd
+}
+
+section_vector() {
+  local reps=5
+  ((quick)) && reps=1
+  local cmd="$bin/restyle_bench_vector --reps $reps --out $build/bench-vector-out"
+  cat <<DOC
+## Vector art against gl2ps
+
+Command: \`${cmd}\` (bench/vector_vs_gl2ps.cpp; docs/vector-art.md shows the pictures).
+
+The demo's and glxgears' captured frames written as SVG and PDF by
+\`restyle export --style wireframe-features|toon\` and by gl2ps (GL feedback
+in an OSMesa context, the triangles filled flat and drawn again as
+GL_LINE polygons): file size, time of the whole export (median of the
+repetitions) and the straight line segments stroked in the SVG. gl2ps
+strokes every triangle edge (BSP sort splits them further); restyle only
+the visible feature lines.
+
+DOC
+  built restyle_bench_vector && measure $cmd
 }
 
 # ---------------------------------------------------------------------------
