@@ -41,8 +41,10 @@
 //
 // Usage: restyle_bench_render [--reps N] [--warmup N] [--styles a,b,...]
 //          [--scene FILE.rsf] [--static] [--no-capture] [--images DIR]
-//          [--malloc tuned|default]
-// --images DIR writes each one's last image (and the capture's own image and
+//          [--malloc tuned|default] [--fidelity-plot FILE.png]
+// --fidelity-plot draws the passthrough error against the time per frame
+// (PSNR, whole image and away from the program's lines, per MSAA) with
+// gnuplot. --images DIR writes each one's last image (and the capture's own image and
 // diffs) for looking at.
 #include <malloc.h>
 #include <sys/resource.h>
@@ -62,6 +64,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/plot.h"
 #include "scene/frame.h"
 #include "scene/rsf.h"
 #include "scene/stream.h"
@@ -306,7 +309,8 @@ rs::Stream withoutLines(const rs::Stream& s) {
 [[noreturn]] void usage() {
   std::fprintf(stderr,
                "usage: restyle_bench_render [--reps N] [--warmup N] [--styles a,b,...] [--scene FILE.rsf]\n"
-               "         [--static] [--no-capture] [--images DIR] [--malloc tuned|default]\n");
+               "         [--static] [--no-capture] [--images DIR] [--malloc tuned|default]\n"
+               "         [--fidelity-plot FILE.png]\n");
   std::exit(2);
 }
 
@@ -341,7 +345,7 @@ int main(int argc, char** argv) {
   int reps = 9, warmup = 2;
   bool capture = true, tuned = true, still = false;
   std::string scene_path = std::string(RESTYLE_SOURCE_DIR) + "/tests/golden/scenes/demo.rsf";
-  std::string images;
+  std::string images, fidelity_plot;
   std::vector<std::string> styles = restyle::styles::builtinStyleNames();
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -355,6 +359,7 @@ int main(int argc, char** argv) {
     else if (a == "--no-capture") capture = false;
     else if (a == "--static") still = true;
     else if (a == "--images") images = next();
+    else if (a == "--fidelity-plot") fidelity_plot = next();
     else if (a == "--malloc") {
       const std::string m = next();
       if (m != "tuned" && m != "default") usage();
@@ -612,6 +617,7 @@ int main(int argc, char** argv) {
                 "program's lines: mean abs | PSNR (dB) | pixels off by > 8 | pixels left out |\n");
     std::printf("| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
     double m1 = NAN;
+    std::vector<std::string> fidelity_rows;  // msaa, median ms, PSNR whole, PSNR away from the lines
     // Where the program's lines are: passthrough with and without them.
     std::vector<uint8_t> mask;
     {
@@ -636,18 +642,35 @@ int main(int argc, char** argv) {
       if (!std::isfinite(m1)) m1 = c->total.median();
       std::printf("| %u | %s | %s | %.2f | %.1f | %.2f%% |", cases[k].msaa, fmtMs(c->total).c_str(),
                   fmtRatio(c->total.median() / m1).c_str(), d.mean_abs, d.psnr_db, 100 * d.share_over_8);
+      char row[128];
+      std::snprintf(row, sizeof row, "%u %g %g", cases[k].msaa, c->total.median(), d.psnr_db);
+      fidelity_rows.push_back(row);
       if (mask.size() == size_t(own.width) * own.height) {
         const auto e = maskedDifference(c->px, own, mask);
+        fidelity_rows.back() += " " + std::to_string(e.psnr_db);
         const double left = double(std::count(mask.begin(), mask.end(), uint8_t(1))) / double(mask.size());
         std::printf(" %.2f | %.1f | %.2f%% | %.1f%% |\n", e.mean_abs, e.psnr_db, 100 * e.share_over_8, 100 * left);
       } else {
         std::printf(" – | – | – | – |\n");
+        fidelity_rows.back() += " NaN";
       }
       if (!images.empty()) {
         vk::writePng((fs::path(images) / ("capture-own.png")).string(), own, error);
         vk::writePng((fs::path(images) / ("capture-diff-msaa" + std::to_string(cases[k].msaa) + ".png")).string(),
                      restyle::testing::diffImage(c->px, own, 8), error);
       }
+    }
+    if (!fidelity_plot.empty() && !fidelity_rows.empty()) {
+      const std::string script =
+          restyle::bench::datablock("d", fidelity_rows) +
+          "set title \"passthrough against the demo program's own image (640x480)\"\n"
+          "set xlabel 'time per frame, median (ms)'\nset ylabel 'PSNR (dB)'\nset grid\nset key bottom right\n"
+          "set offsets graph 0.25, graph 0.25, graph 0.15, graph 0.15\n"
+          "plot $d using 2:3 with linespoints pt 7 ps 1.5 lw 2 title 'whole image', "
+          "'' using 2:3:(sprintf('MSAA %d', $1)) with labels offset 0,1.2 notitle, "
+          "$d using 2:4 with linespoints pt 5 ps 1.5 lw 2 title \"away from the program's lines\", "
+          "'' using 2:4:(sprintf('MSAA %d', $1)) with labels offset 0,-1.2 notitle\n";
+      if (!restyle::bench::gnuplot(script, fidelity_plot, error)) failCheck(error);
     }
   }
 
