@@ -5,8 +5,9 @@
 // filled flat (its colour or material diffuse times a diffuse term of the
 // key light) and drawn again in GL_LINE polygon mode, black, as a gl2ps
 // user draws a shaded model with its wireframe; the program's culling as
-// it had it. Printed: a markdown table of file size, time (median of
-// --reps, the whole export: frame build, projection, sort, writing) and
+// it had it, and the program's own lines as GL lines. Printed: a markdown
+// table of file size, time (median of --reps, the whole export: frame
+// build, projection, sort, writing) and
 // the straight line segments stroked in each SVG (counted in the file:
 // cairo's stroked <path>s without fill, gl2ps's <line>s and stroked
 // <polyline>/<polygon>s).
@@ -97,7 +98,6 @@ std::array<uint32_t, 2> windowOf(const Stream& s) {
 
 // The frame's triangles into GL: flat fill, then the same triangles as lines.
 void replay(const Stream& s, const Frame& f) {
-  glClearColor(1, 1, 1, 1);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   glDisable(GL_LIGHTING);
@@ -158,6 +158,26 @@ void replay(const Stream& s, const Frame& f) {
     }
   }
   glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+  // The program's own lines (the demo's floor grid), black.
+  glColor4f(0, 0, 0, 1);
+  uint32_t current = ~0u;
+  bool open = false;
+  for (const auto& sg : f.segments) {
+    const auto& v0 = f.vertices[sg.v[0]];
+    if (v0.batch != current) {
+      if (open) glEnd();
+      current = v0.batch;
+      const auto& xf = s.transforms[s.batches[v0.batch].transform];
+      glViewport(xf.viewport[0], xf.viewport[1], xf.viewport[2], xf.viewport[3]);
+      glMatrixMode(GL_PROJECTION);
+      glLoadMatrixf(xf.projection.data());
+      glMatrixMode(GL_MODELVIEW);
+      glBegin(GL_LINES);
+      open = true;
+    }
+    for (uint32_t v : sg.v) glVertex3fv(f.locations[f.vertices[v].location].data());
+  }
+  if (open) glEnd();
 }
 
 bool gl2psWrite(const Stream& s, const Frame& f, const fs::path& path, GLint format, GLint sort) {
@@ -165,6 +185,7 @@ bool gl2psWrite(const Stream& s, const Frame& f, const fs::path& path, GLint for
   GLint viewport[4] = {0, 0, GLint(win[0]), GLint(win[1])};
   FILE* fp = std::fopen(path.c_str(), "wb");
   if (!fp) return false;
+  glClearColor(1, 1, 1, 1);  // gl2ps's background (GL2PS_DRAW_BACKGROUND) is the clear colour at BeginPage
   GLint buffer = 0, state = GL2PS_OVERFLOW;
   while (state == GL2PS_OVERFLOW) {
     buffer += 8 << 20;

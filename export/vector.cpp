@@ -750,10 +750,11 @@ void drawArt(cairo_t* cr, const VectorArt& art) {
   for (const Polyline& l : art.under) stroke(l);
   // Antialiased fills of abutting polygons leave hairline cracks where the
   // background shows through both half-covered edge pixels. Each polygon is
-  // also stroked with a thin line of its own colour, which closes the
-  // cracks and keeps the edges smooth (antialias NONE closes them too, but
+  // also stroked with a line of its own colour one pixel wide (0.7 still
+  // lets the far surface show along the seams of thin fan triangles), which
+  // closes the cracks and keeps the edges smooth (antialias NONE closes them too, but
   // staircases every silhouette of the rasterized file).
-  cairo_set_line_width(cr, 0.7);
+  cairo_set_line_width(cr, 1.0);
   for (const Polygon& p : art.polygons) {
     if (p.points.size() < 3) continue;
     cairo_move_to(cr, p.points[0][0], p.points[0][1]);
@@ -775,7 +776,12 @@ bool writeVectorArt(const VectorArt& art, const std::string& path, Format format
   }
   cairo_surface_t* surface = nullptr;
   switch (format) {
-    case Format::Svg: surface = cairo_svg_surface_create(path.c_str(), art.width, art.height); break;
+    case Format::Svg:
+      surface = cairo_svg_surface_create(path.c_str(), art.width, art.height);
+      // Pixels, not cairo's default points: viewers then show it at the
+      // raster image's size (rsvg-convert reads pt at 96 dpi, 4/3 larger).
+      cairo_svg_surface_set_document_unit(surface, CAIRO_SVG_UNIT_PX);
+      break;
     case Format::Pdf: surface = cairo_pdf_surface_create(path.c_str(), art.width, art.height); break;
     case Format::Unknown: surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, int(art.width), int(art.height)); break;
     default: error = "not a vector format"; return false;

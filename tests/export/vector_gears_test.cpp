@@ -109,6 +109,6 @@ TEST(VectorGears, BlueprintSvgMatchesTheRasterImage) {
               vector_in_raster);
   EXPECT_GT(raster_in_vector, 0.9);
   EXPECT_GT(vector_in_raster, 0.9);
-  if (!HasFailure()) return;
-  vk::writePng((dir / "gears-blueprint-raster.png").string(), raster, error);
+  // Both pictures stay for a look (docs/vector-art.md shows them).
+  EXPECT_TRUE(vk::writePng((dir / "gears-blueprint-raster.png").string(), raster, error)) << error;
 }
