@@ -23,14 +23,22 @@ The output's extension picks the format:
          with the object they belong to (one mesh for the frame)
   .obj   Wavefront OBJ (an "o" per object, v/vn, colours as "v x y z r g b")
          and OUT.mtl beside it with the materials
+  .svg   vector art in --style NAME (required): the style's feature lines
+  .pdf   with their hidden parts removed, chained into polylines, over the
+         surfaces as flat-shaded polygons sorted back to front, on the
+         style's background; --size WxH (default: the program's window) in
+         SVG pixels / PDF points (docs/vector-art.md)
 Meshes are welded and indexed: a vertex is shared wherever its location
 and every attribute written agree, so surfaces stay connected. Each object
-(a run of batches under one modelview) is one mesh and one node; with
---space object (the default) the vertices are in the object's own space
-and its node carries the modelview, with --space eye every vertex is in
-eye space and the nodes are identities. The glTF files also hold the
-frame's camera (GL's eye space looks down -Z with +Y up, as glTF cameras
-do) and materials from the captured fixed-function materials.)";
+(a run of batches under one modelview) is one mesh (glTF: and one node;
+with --space object, the default, its vertices are in the object's own
+space and its node carries the modelview, with --space eye they are in
+eye space under identity nodes). PLY and OBJ have no transforms: they are
+always in eye space. The glTF files also hold the frame's camera (GL's
+eye space looks down -Z with +Y up, as glTF cameras do) and materials
+from the captured fixed-function materials. `restyle ctl capture
+OUT.glb` (or .gltf, .ply, .obj) writes the next frame of a running
+program the same way.)";
 
 }  // namespace
 
@@ -40,7 +48,7 @@ CLI::App* addExportCommand(CLI::App& app, ExportCommandOptions& o) {
   cmd->add_option("file", o.input, "FILE.rsf")->required();
   cmd->add_option("-o,--output", o.output, "The file to write; its extension picks the format")->required();
   cmd->add_option("--frame", o.exp.frame, "Which frame of the file (from 0)");
-  cmd->add_option("--space", o.space, "Meshes: object (vertices in object space, nodes carry the modelview) or eye")
+  cmd->add_option("--space", o.space, "glTF: object (vertices in object space, nodes carry the modelview) or eye")
       ->check(CLI::IsMember({"eye", "object"}));
   cmd->add_option("--style", o.exp.style, "Vector art: the style whose lines and fills are drawn");
   cmd->add_option("--size", o.size, "Vector art: WxH in pixels (= points; default: the program's window)");
