@@ -2,6 +2,8 @@
 // hand-built quad pair.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "scene/gpu.h"
 
 namespace rs = restyle::scene;
@@ -80,4 +82,65 @@ TEST(GpuBuffers, FlippedSecondFaceIsReoriented) {
       EXPECT_FALSE(e.info.w & RS_EDGE_SILHOUETTE) << "mixed winding is not a silhouette";
     }
   EXPECT_EQ(f.silhouettes, 0u);
+}
+
+namespace {
+// Column-major m * (x, y, z, w).
+std::array<float, 4> apply(const restyle::gpu::mat4& m, const restyle::gpu::vec4& p) {
+  std::array<float, 4> r{};
+  const float v[4] = {p.x, p.y, p.z, p.w};
+  for (int row = 0; row < 4; ++row)
+    for (int k = 0; k < 4; ++k) r[row] += m.m[4 * k + row] * v[k];
+  return r;
+}
+}  // namespace
+
+// The geometry is in the batch's object space: to_eye takes it back to the
+// Frame's eye space, normal_to_eye the normals; moving the camera keeps it.
+TEST(GpuBuffers, ObjectSpaceGeometryIsKeptWhileTheModelviewMoves) {
+  rs::Stream s = quad();
+  // Scaled by 2 in x (not a rotation: normals need the inverse transpose),
+  // turned about z, moved.
+  const float c = std::cos(0.5f), sn = std::sin(0.5f);
+  s.transforms[0].modelview = {2 * c, 2 * sn, 0, 0, -sn, c, 0, 0, 0, 0, 1, 0, 0.5f, -0.25f, -1, 1};
+  rs::FrameCache cache;
+  rs::Frame f;
+  rs::buildFrame(s, {}, f, &cache);
+  rs::GpuBuffers g;
+  rs::buildGpuBuffers(s, f, g);
+  EXPECT_TRUE(g.geometry_rebuilt);
+  EXPECT_FALSE(g.view_dependent);
+  ASSERT_EQ(g.vertices.size(), f.vertices.size());
+  auto expectEye = [&](const rs::Frame& frame, const rs::GpuBuffers& b) {
+    for (size_t v = 0; v < frame.vertices.size(); ++v) {
+      const auto e = apply(b.batches[0].to_eye, b.vertices[v].position);
+      const auto& want = frame.locations[frame.vertices[v].location];
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(e[k] / e[3], want[k], 1e-5) << "vertex " << v;
+      const auto& n = b.vertices[v].normal;
+      const auto ne = apply(b.batches[0].normal_to_eye, {n.x, n.y, n.z, 0});
+      const float len = std::sqrt(ne[0] * ne[0] + ne[1] * ne[1] + ne[2] * ne[2]);
+      EXPECT_NEAR(ne[2] / len, 1, 1e-5) << "the quad faces the eye: +z";
+    }
+  };
+  expectEye(f, g);
+  const uint64_t version = g.geometry_version;
+  const auto first = g.vertices[2].position;
+  s.transforms[0].modelview[12] += 0.75f;  // the camera moves
+  rs::buildFrame(s, {}, f, &cache);
+  rs::buildGpuBuffers(s, f, g);
+  EXPECT_FALSE(g.geometry_rebuilt);
+  EXPECT_EQ(g.geometry_version, version);
+  EXPECT_EQ(g.vertices[2].position.x, first.x);
+  expectEye(f, g);
+  // A singular modelview (a planar projection): eye space in the buffer,
+  // the identity as to_eye, and rebuilt every frame.
+  s.transforms[0].modelview = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, -2, 1};
+  rs::buildFrame(s, {}, f, &cache);
+  rs::buildGpuBuffers(s, f, g);
+  EXPECT_TRUE(g.view_dependent);
+  EXPECT_EQ(g.batches[0].to_eye.m[10], 1);
+  expectEye(f, g);
+  rs::buildFrame(s, {}, f, &cache);
+  rs::buildGpuBuffers(s, f, g);
+  EXPECT_TRUE(g.geometry_rebuilt);
 }
