@@ -13,8 +13,8 @@
 //    `sample_step` buffer pixels against that buffer and cut into visible
 //    runs; runs ending on a shared welded location are chained greedily,
 //    taking the straightest continuation at every junction;
-//  - the surfaces become one polygon per triangle (coplanar same-colour
-//    neighbours merged), painter-sorted by centroid depth as gl2ps's
+//  - the surfaces become one polygon per triangle (coplanar neighbours
+//    are not merged yet), painter-sorted by centroid depth as gl2ps's
 //    SIMPLE_SORT does, with the style's flat shade computed on the CPU.
 // Styles are programs (GLSL); the exporter reads what their passes declare
 // (edge filters, depth bias) and their params (widths, colours), and knows
@@ -143,8 +143,8 @@ bool buildVectorArt(const scene::Stream& stream, const scene::Frame& frame, cons
 // (Format::Unknown with a .png path: for tests without rsvg-convert).
 bool writeVectorArt(const VectorArt& art, const std::string& path, Format format, std::string& error);
 
-// The export as `restyle export ... -o X.svg|.pdf` runs it: frame `frame` of
-// stream list, built for the style, drawn and written. Fills stats.
+// The export as `restyle export ... -o X.svg|.pdf` runs it: the stream
+// built as a Frame (every step), drawn in the style and written. Fills stats.
 bool exportVector(const scene::Stream& stream, const styles::Style& style, const VectorOptions& options,
                   double crease_degrees, const std::string& path, Format format, VectorStats& stats,
                   std::string& error);
