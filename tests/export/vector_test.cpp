@@ -114,9 +114,7 @@ TEST(VectorHiddenLines, PlaneEdgeCutAtTheCubesOutline) {
   EXPECT_NEAR(spans[0].second, px(lo), 1.0);
   EXPECT_NEAR(spans[1].first, px(hi), 1.0);
   EXPECT_NEAR(spans[1].second, px(3), 0.01);
-  // The cube's own outline is drawn, and the plane shows no line inside it:
-  // no point of any line lies strictly inside the cube's outline at the
-  // plane's depth other than the cube's own (all within its hull).
+  // The cube's edges are drawn too (its outline and visible creases).
   EXPECT_GT(b.art.stats.runs, 12u);
   // The plane's bottom edge and sides are unoccluded: each a single span.
   size_t bottom = 0;
