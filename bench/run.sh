@@ -105,9 +105,8 @@ Both llvmpipe (the program) and lavapipe (restyle) run on the same cores.
 - *passthrough*: \`--present passthrough\`: every GL call goes through the
   layer's entry points and is forwarded; nothing is recorded.
 - *overlay STYLE*: each frame recorded, rebuilt, drawn with Vulkan and shown
-  in the overlay window, on restyle's worker thread while the program draws
-  the next frame (one frame of latency, no frame dropped: the program waits
-  when the worker is still busy, so styled frames/s equals fps).
+  in the overlay window, on the program's thread before its swap (no frame
+  dropped, so styled frames/s equals fps).
 - *--skip-app-draws*: the program's own draws into its window run under
   \`GL_RASTERIZER_DISCARD\` (intercept/skip.h).
 - restyle-demo (OSMesa): *inplace*, since OSMesa has no window for an
@@ -202,7 +201,8 @@ section_weld() {
   cat <<DOC
 ## Welding tolerance: false merges and false splits
 
-Command: \`${cmd}\` (bench/weld.cpp).
+Command: \`${cmd}\` (bench/weld.cpp). Run: ${today}, $(nproc) cores,
+${cpu}; the counts do not depend on the machine, the times do.
 
 Scenes of known topology written as triangle soups, with every copy of a
 location after the first moved by a known distance, welded by
@@ -264,7 +264,7 @@ section_stability() {
 ## Numerical stability, end to end
 
 Command: \`${cmd}\` (bench/stability.cpp; also the ctest test
-\`restyle_stability\`, with the validation layer on).
+\`restyle_stability\`, with the validation layer on). Run: ${today}, Mesa ${mesa}, lavapipe.
 
 The stiff and extreme cases of the scene builder's tests
 (tests/unit/frame_stability_test.cpp) drawn through \`Restyler::render\`,
@@ -282,7 +282,8 @@ section_needs() {
   cat <<DOC
 ## What is left out: the scene steps each style needs
 
-Command: \`${cmd}\` (bench/needs.cpp).
+Command: \`${cmd}\` (bench/needs.cpp). Run: ${today}, $(nproc) cores,
+${cpu}; compare within the run, by the ratios.
 
 For every built-in style, the scene steps its passes need (closed:
 \`Frame::computed\`) and those it skips, and the time of \`buildFrame\` with
