@@ -75,6 +75,11 @@ The layer (librestyle.so) can also be preloaded by hand; it reads:
   RESTYLE_WATCH=1            reload the style when its file, shaders or
                              includes change (run --watch); a broken edit logs its
                              file:line: message once and the last good style stays
+  RESTYLE_FOLLOW_CHILDREN=1  programs it execs get the layer too, with the same
+                             settings (run --follow-children), each with its own
+                             control socket and output names with .PID; without it
+                             they run without the layer (it takes itself out of
+                             LD_PRELOAD and removes the RESTYLE_* variables)
   RESTYLE_SHADER_DIR=DIR, RESTYLE_STYLE_DIR=DIR
                              where built-in shaders and styles are found
   RESTYLE_LOG=FILE           write the layer's messages to FILE, not stderr
@@ -338,6 +343,7 @@ struct RunOptions {
   uint32_t msaa = 1;
   bool validate = false;
   bool watch = false;
+  bool follow_children = false;
   double grace = 2.0;
 };
 
@@ -352,6 +358,7 @@ int runProgram(const RunOptions& o, const std::vector<std::string>& program) {
   l.env = preloadEnv(layer);
   l.env.push_back({"RESTYLE_PRESENT", o.present});
   if (o.record) l.env.push_back({"RESTYLE_RECORD", "1"});
+  if (o.follow_children) l.env.push_back({"RESTYLE_FOLLOW_CHILDREN", "1"});
   if (o.present == "headless" || o.present == "inplace" || o.present == "overlay") {  // inplace: the same settings, no images written
     const std::string style = restyle::styles::resolveStylePath(o.style);
     if (style.empty()) return fail("--style " + o.style + ": no such built-in style or file (restyle styles)");
@@ -464,6 +471,10 @@ int main(int argc, char** argv) {
   run->add_flag("--watch", rn.watch,
                 "hot reload: when the style file, its shaders or their includes change, reload it "
                 "at the next frame (a broken edit logs file:line: message once; the last good style stays)");
+  run->add_flag("--follow-children", rn.follow_children,
+                "Programs it execs get the layer too, with the same settings (each its own control socket; "
+                "output files and directories get .PID); without it they run without the layer. A fork "
+                "without exec always passes its GL through");
   run->add_flag("--record", rn.record, "Build every frame's Stream (measures the mirror's cost; nothing is written)");
   run->add_option("program", program, "PROGRAM ARGS... (after --)")->required();
 

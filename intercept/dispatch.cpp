@@ -127,6 +127,15 @@ void* realProc(Cmd c) {
   return p;
 }
 
+std::atomic<uint32_t> g_generation{0};
+
+void forgetRealFunctions() {
+  for (auto& r : g_resolved) r.store(0, std::memory_order_relaxed);
+  g_generation.fetch_add(1, std::memory_order_release);
+}
+
+uint32_t realGeneration() { return g_generation.load(std::memory_order_acquire); }
+
 void missingReal(Cmd c) {
   const uint32_t i = uint32_t(c);
   if (!g_missing_logged[i].exchange(1)) log("%s has no real function in this process; the call does nothing", kNames[i]);

@@ -3,6 +3,8 @@
 // dlsym) with our hooks for the names we hook and the real pointer otherwise.
 #pragma once
 
+#include <atomic>
+
 #include <cstdint>
 
 namespace restyle::intercept {
@@ -31,6 +33,31 @@ void missingReal(Cmd c);
 // A real non-registry symbol (EGL, OSMesa, or anything else), resolved the same
 // way as realProc but uncached: callers cache it.
 void* realSymbol(const char* name);
+
+// A GL library was unloaded (dlclose, seen in dlsym.cpp): every real
+// function is looked up again at its next call, so that none points into
+// the unloaded library. realGeneration() counts these.
+void forgetRealFunctions();
+uint32_t realGeneration();
+
+// realSymbol(name), cached until the next forgetRealFunctions().
+class RealSymbol {
+ public:
+  explicit constexpr RealSymbol(const char* name) : name_(name) {}
+  void* get() {
+    const uint32_t now = realGeneration() + 1;
+    if (generation_.load(std::memory_order_acquire) != now) {
+      fn_.store(realSymbol(name_), std::memory_order_relaxed);
+      generation_.store(now, std::memory_order_release);
+    }
+    return fn_.load(std::memory_order_relaxed);
+  }
+
+ private:
+  const char* name_;
+  std::atomic<void*> fn_{nullptr};
+  std::atomic<uint32_t> generation_{0};
+};
 
 // The real dlsym of libc, never our interposed one (defined in dlsym.cpp).
 void* realDlsym(void* handle, const char* name);

@@ -100,3 +100,52 @@ extern "C" __attribute__((visibility("default"))) void* dlsym(void* handle, cons
   if (ri::config().inert) return real;
   return ri::lookupResult(name, real);
 }
+
+// dlclose, interposed: a program that dlcloses libGL (or libEGL, libOSMesa)
+// may unload it, and dlopen it again at another address. Once a GL library
+// is really gone, the real functions we found are forgotten and looked up
+// again at their next call (dispatch.h), so none is called in unloaded code.
+// The GL implementation's own dlcloses (glvnd's vendor libraries) and ours
+// are passed through: they happen while the library itself is loaded.
+namespace {
+
+using DlcloseFn = int (*)(void*);
+
+bool isGlLibrary(const char* path) {
+  const char* base = strrchr(path, '/');
+  base = base ? base + 1 : path;
+  static const char* const kPrefixes[] = {"libGL.", "libGLX.", "libOpenGL.", "libEGL.", "libOSMesa.", "libGLdispatch."};
+  for (const char* p : kPrefixes)
+    if (strncmp(base, p, strlen(p)) == 0) return true;
+  return false;
+}
+
+}  // namespace
+
+extern "C" __attribute__((visibility("default"))) int dlclose(void* handle) {
+  static DlcloseFn real = nullptr;
+  DlcloseFn f = __atomic_load_n(&real, __ATOMIC_ACQUIRE);
+  if (!f) {
+    f = reinterpret_cast<DlcloseFn>(plainDlsym(RTLD_NEXT, "dlclose"));
+    __atomic_store_n(&real, f, __ATOMIC_RELEASE);
+  }
+  if (!f) return -1;
+  const void* caller = __builtin_return_address(0);
+  struct link_map* map = nullptr;
+  char name[4096];
+  name[0] = 0;
+  // dlfcn.h declares handle non-null, but a program may pass null: the
+  // check must survive (the real dlclose then reports the error).
+  void* h = handle;
+  __asm__("" : "+r"(h));
+  if (h && !isGlImplementation(caller) && dlinfo(h, RTLD_DI_LINKMAP, &map) == 0 && map && map->l_name &&
+      isGlLibrary(map->l_name) && strlen(map->l_name) < sizeof name)
+    strcpy(name, map->l_name);
+  const int rc = f(handle);
+  if (rc == 0 && name[0]) {
+    void* still = dlopen(name, RTLD_LAZY | RTLD_NOLOAD);
+    if (still) f(still);
+    else ri::forgetRealFunctions();
+  }
+  return rc;
+}

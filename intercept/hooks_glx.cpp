@@ -1,4 +1,5 @@
-// GLX: contexts (creation with sharing, binding), buffer swaps as frame
+// GLX: contexts (creation with sharing, binding), GLXWindows (so that the
+// overlay follows the X window one draws into), buffer swaps as frame
 // boundaries, and glXGetProcAddress(ARB) answering with our hooks.
 #include "intercept/hooks.h"
 
@@ -35,6 +36,18 @@ RESTYLE_HOOK(GLXContext, glXCreateContextAttribsARB,
 RESTYLE_HOOK(void, glXDestroyContext, (Display* dpy, GLXContext ctx)) {
   RESTYLE_CALL_REAL(glXDestroyContext, (dpy, ctx));
   ri::contextDestroyed(ctx);
+}
+
+RESTYLE_HOOK(GLXWindow, glXCreateWindow, (Display* dpy, GLXFBConfig config, Window win, const int* attribs)) {
+  auto real = RESTYLE_REAL(glXCreateWindow);
+  const GLXWindow w = real ? real(dpy, config, win, attribs) : 0;
+  if (w) ri::glxWindowCreated(w, win);
+  return w;
+}
+
+RESTYLE_HOOK(void, glXDestroyWindow, (Display* dpy, GLXWindow win)) {
+  RESTYLE_CALL_REAL(glXDestroyWindow, (dpy, win));
+  ri::glxWindowDestroyed(win);
 }
 
 RESTYLE_HOOK(Bool, glXMakeCurrent, (Display* dpy, GLXDrawable drawable, GLXContext ctx)) {

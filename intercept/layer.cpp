@@ -1,8 +1,10 @@
 #include "intercept/layer.h"
 
+#include <dlfcn.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <pthread.h>
+#include <spawn.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -11,6 +13,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <mutex>
+#include <string_view>
 #include <unordered_map>
 #include <vector>
 
@@ -36,6 +39,13 @@ struct Global {
   uint64_t written = 0;
   bool capture_done = false;
   bool forked_child = false;  // a fork() that did not exec: the capture is the parent's
+  bool exiting = false;       // in the unload path: the last frame is written, never shown
+  std::unordered_map<unsigned long, unsigned long> glx_windows;  // GLXWindow -> X window
+  // What exec'd children inherit (see childEnvironment): our file's name in
+  // LD_PRELOAD, and with --follow-children the variables they get.
+  std::string self_name;
+  std::string follow_preload;
+  std::vector<std::string> follow_vars;
   scene::CaptureWriter writer;
   int log_fd = 2;
 };
@@ -73,6 +83,92 @@ uint64_t envNumber(const char* name, uint64_t fallback) {
   return n;
 }
 
+// path with ".PID" before its extension (cap.rsf -> cap.1234.rsf); "" stays "".
+std::string withPid(const std::string& path) {
+  if (path.empty()) return path;
+  const size_t slash = path.rfind('/');
+  const size_t dot = path.rfind('.');
+  const std::string pid = "." + std::to_string(::getpid());
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash) || dot == slash + 1)
+    return path + pid;
+  return path.substr(0, dot) + pid + path.substr(dot);
+}
+
+std::string_view baseName(std::string_view path) {
+  const size_t slash = path.rfind('/');
+  return slash == std::string_view::npos ? path : path.substr(slash + 1);
+}
+
+// LD_PRELOAD without the entries that name this library (ld.so splits the
+// list at colons and spaces).
+std::string withoutSelf(std::string_view preload, std::string_view self) {
+  std::string out;
+  size_t i = 0;
+  while (i <= preload.size()) {
+    size_t j = preload.find_first_of(": ", i);
+    if (j == std::string_view::npos) j = preload.size();
+    const std::string_view entry = preload.substr(i, j - i);
+    if (!entry.empty() && baseName(entry) != self) {
+      if (!out.empty()) out += ':';
+      out += entry;
+    }
+    i = j + 1;
+  }
+  return out;
+}
+
+bool hasSelf(std::string_view preload, std::string_view self) {
+  size_t i = 0;
+  while (i <= preload.size()) {
+    size_t j = preload.find_first_of(": ", i);
+    if (j == std::string_view::npos) j = preload.size();
+    if (j > i && baseName(preload.substr(i, j - i)) == self) return true;
+    i = j + 1;
+  }
+  return false;
+}
+
+bool isLayerVariable(std::string_view kv) { return kv.rfind("RESTYLE_", 0) == 0; }
+
+// Children get the layer only when asked (RESTYLE_FOLLOW_CHILDREN=1).
+//
+// Without it, the process's own environment loses what would load or
+// configure the layer in a child: this library's entry in LD_PRELOAD and
+// every RESTYLE_* variable. The program then sees the environment it would
+// have had without restyle (getenv("LD_PRELOAD") included), and children
+// started from it (execv, execvp, system, popen: they all pass environ) run
+// without the layer. Programs that pass an environment of their own (a copy
+// made before, main's envp) are cleaned in the exec hooks below. This is what
+// apitrace and similar tools settle on: an environment marker would need the
+// child to load the layer first to see it.
+//
+// With it, the environment is left as it is (less RESTYLE_NOTIFY_FD, whose
+// descriptor is not inherited), and the exec hooks put LD_PRELOAD and the
+// RESTYLE_* settings back into environments that lack them.
+void prepareChildEnvironment(Global& gl) {
+  Dl_info info;
+  if (dladdr(reinterpret_cast<void*>(&prepareChildEnvironment), &info) && info.dli_fname)
+    gl.self_name = std::string(baseName(info.dli_fname));
+  if (gl.self_name.empty()) gl.self_name = "librestyle.so";
+  ::unsetenv("RESTYLE_NOTIFY_FD");
+  const char* preload = std::getenv("LD_PRELOAD");
+  if (gl.config.follow_children) {
+    if (preload) gl.follow_preload = preload;
+    for (char** e = environ; e && *e; ++e)
+      if (isLayerVariable(*e) && gl.follow_vars.size() < 64) gl.follow_vars.emplace_back(*e);
+    return;
+  }
+  if (preload) {
+    const std::string rest = withoutSelf(preload, gl.self_name);
+    if (rest.empty()) ::unsetenv("LD_PRELOAD");
+    else ::setenv("LD_PRELOAD", rest.c_str(), 1);
+  }
+  std::vector<std::string> names;
+  for (char** e = environ; e && *e; ++e)
+    if (isLayerVariable(*e)) names.emplace_back(std::string_view(*e).substr(0, std::string_view(*e).find('=')));
+  for (const std::string& n : names) ::unsetenv(n.c_str());
+}
+
 void initialize() {
   g = new Global;
   Config& c = g->config;
@@ -102,15 +198,31 @@ void initialize() {
   const char* record = std::getenv("RESTYLE_RECORD");
   c.present = presentConfigFromEnv();
   c.record = !c.capture.empty() || c.present.mode != PresentMode::Passthrough || (record && std::strcmp(record, "1") == 0);
+  const char* follow = std::getenv("RESTYLE_FOLLOW_CHILDREN");
+  c.follow_children = follow && std::strcmp(follow, "1") == 0;
+  if (c.follow_children) {
+    // The first process that follows marks the tree with its pid; the
+    // others are children, whose output files get their own names.
+    const std::string me = std::to_string(::getpid());
+    const char* root = std::getenv("RESTYLE_FOLLOW_ROOT");
+    if (!root || !*root) ::setenv("RESTYLE_FOLLOW_ROOT", me.c_str(), 1);
+    else c.child = me != root;
+    if (c.child) {
+      c.capture = withPid(c.capture);
+      c.present.stats = withPid(c.present.stats);
+      if (!c.present.out_dir.empty()) c.present.out_dir += "." + me;
+    }
+  }
   g->recording.store(c.record, std::memory_order_release);
+  // A fork() without exec copies the layer with the parent's state, but not
+  // its threads, and its Vulkan device, X connection and control socket stay
+  // the parent's: the child passes its GL through, with or without
+  // --follow-children (which is about programs the child execs).
   ::pthread_atfork(nullptr, nullptr, [] {
     g->forked_child = true;
     g->recording.store(false);
   });
-  // The capture belongs to this process alone, not to programs it starts.
-  for (const char* v : {"RESTYLE_CAPTURE", "RESTYLE_FRAMES", "RESTYLE_SKIP", "RESTYLE_NOTIFY_FD", "RESTYLE_PRESENT",
-                        "RESTYLE_OUT", "RESTYLE_STATS"})
-    ::unsetenv(v);
+  prepareChildEnvironment(*g);
 }
 
 Global& global() {
@@ -176,6 +288,10 @@ __attribute__((destructor)) void onUnload() {
       std::lock_guard lock(g->mutex);
       contexts = g->all_contexts;
     }
+    // The last frame goes to the capture only: at exit the program's X
+    // connection may be closed and its context gone (never destroyed), and
+    // the Vulkan driver may already have run its own exit handlers.
+    g->exiting = true;
     if (g->recording.load()) {
       for (Context* c : contexts)
         if (!c->stream().batches.empty()) c->endFrame(scene::FrameEnd::Exit, false);
@@ -250,7 +366,7 @@ void contextDestroyed(const void* handle) try {
 
 void contextMadeCurrent(const void* handle, Context::Api api, bool ok) try {
   Global& gl = global();
-  if (!ok || !gl.config.record) return;
+  if (!ok || !gl.config.record || gl.forked_child) return;
   if (!handle) {
     t_current = nullptr;
     t_released = true;
@@ -274,11 +390,19 @@ void submitFrame(scene::Stream& stream, bool dropped) {
   std::lock_guard lock(gl.mutex);
   stream.frame = gl.next_frame++;
   const Config& c = gl.config;
-  if (c.present.mode != PresentMode::Passthrough && !gl.capture_done && !dropped && stream.frame >= c.skip) {
+  if (c.present.mode != PresentMode::Passthrough && !gl.exiting && !gl.capture_done && !dropped &&
+      stream.frame >= c.skip) {
     FrameTarget target;
     target.api = uint8_t(t_current ? t_current->api() : Context::Api::Unknown);
     target.display = t_swap_display;
     target.drawable = t_swap_drawable;
+    if (t_swap_display) {
+      // libX11 is loaded wherever a GLX program runs; its Display is read
+      // here, on the thread that owns it, never later.
+      using DisplayStringFn = char* (*)(void*);
+      static const auto display_string = reinterpret_cast<DisplayStringFn>(realDlsym(RTLD_DEFAULT, "XDisplayString"));
+      if (const char* name = display_string ? display_string(t_swap_display) : nullptr) target.display_name = name;
+    }
     gl.written = presentFrame(c.present, stream, target);
     if (c.frames && gl.written >= c.frames) {
       gl.capture_done = true;
@@ -308,7 +432,31 @@ void submitFrame(scene::Stream& stream, bool dropped) {
 
 void setSwapTarget(void* display, unsigned long drawable) {
   t_swap_display = display;
-  t_swap_drawable = drawable;
+  t_swap_drawable = drawable ? xWindowOf(drawable) : 0;
+}
+
+void glxWindowCreated(unsigned long glx_window, unsigned long x_window) try {
+  if (!glx_window) return;
+  Global& gl = global();
+  std::lock_guard lock(gl.mutex);
+  gl.glx_windows[glx_window] = x_window;
+} catch (...) {
+  internalError(__func__);
+}
+
+void glxWindowDestroyed(unsigned long glx_window) try {
+  Global& gl = global();
+  std::lock_guard lock(gl.mutex);
+  gl.glx_windows.erase(glx_window);
+} catch (...) {
+  internalError(__func__);
+}
+
+unsigned long xWindowOf(unsigned long drawable) {
+  Global& gl = global();
+  std::lock_guard lock(gl.mutex);
+  auto it = gl.glx_windows.find(drawable);
+  return it == gl.glx_windows.end() ? drawable : it->second;
 }
 
 bool finishEndsFrame(const Context& c) {
@@ -327,3 +475,171 @@ void internalError(const char* where) noexcept {
 }
 
 }  // namespace restyle::intercept
+
+// ---------------------------------------------------------------- exec and spawn
+
+namespace restyle::intercept {
+namespace {
+
+// The environment an exec'd child gets from envp (see
+// prepareChildEnvironment): envp itself when it needs no change, which is
+// the case for environ, so that a child of vfork() allocates nothing.
+class ChildEnv {
+ public:
+  explicit ChildEnv(char* const* envp) : envp_(envp) {
+    if (!g || g->config.inert || !envp) return;
+    const Global& gl = *g;
+    const bool follow = gl.config.follow_children;
+    bool change = false;
+    bool has_preload = false;
+    // Which of follow_vars (at most 64: prepareChildEnvironment) envp has;
+    // a bit mask, so that an unchanged environment costs no allocation.
+    const size_t nvars = gl.follow_vars.size();
+    uint64_t have = 0;
+    for (char* const* e = envp; *e; ++e) {
+      const std::string_view kv(*e);
+      if (kv.rfind("LD_PRELOAD=", 0) == 0) {
+        has_preload = true;
+        if (hasSelf(kv.substr(11), gl.self_name) != follow) change = true;
+      } else if (kv.rfind("RESTYLE_NOTIFY_FD=", 0) == 0) {
+        change = true;
+      } else if (isLayerVariable(kv)) {
+        if (!follow) change = true;
+        const std::string_view name = kv.substr(0, kv.find('=') + 1);
+        for (size_t i = 0; i < nvars; ++i)
+          if (std::string_view(gl.follow_vars[i]).substr(0, name.size()) == name) have |= uint64_t(1) << i;
+      }
+    }
+    const uint64_t all = nvars == 64 ? ~uint64_t(0) : (uint64_t(1) << nvars) - 1;
+    if (follow && ((!has_preload && !gl.follow_preload.empty()) || have != all)) change = true;
+    if (!change) return;
+    for (char* const* e = envp; *e; ++e) {
+      const std::string_view kv(*e);
+      if (kv.rfind("RESTYLE_NOTIFY_FD=", 0) == 0) continue;
+      if (kv.rfind("LD_PRELOAD=", 0) == 0) {
+        std::string rest = withoutSelf(kv.substr(11), gl.self_name);
+        if (follow && !gl.follow_preload.empty()) {
+          // Ours first, as restyle run put it (a sanitizer runtime before us).
+          std::string merged = gl.follow_preload;
+          if (!rest.empty()) merged += ":" + rest;
+          rest = std::move(merged);
+        }
+        if (!rest.empty()) strings_.push_back("LD_PRELOAD=" + rest);
+        continue;
+      }
+      if (isLayerVariable(kv)) {
+        if (follow) strings_.emplace_back(kv);
+        continue;
+      }
+      strings_.emplace_back(kv);
+    }
+    if (follow) {
+      if (!has_preload && !gl.follow_preload.empty()) strings_.push_back("LD_PRELOAD=" + gl.follow_preload);
+      for (size_t i = 0; i < nvars; ++i)
+        if (!(have & (uint64_t(1) << i))) strings_.push_back(gl.follow_vars[i]);
+    }
+    for (std::string& s : strings_) pointers_.push_back(s.data());
+    pointers_.push_back(nullptr);
+    envp_ = pointers_.data();
+  }
+  char* const* get() const { return envp_; }
+
+ private:
+  char* const* envp_;
+  std::vector<std::string> strings_;
+  std::vector<char*> pointers_;
+};
+
+template <class F>
+F realLibc(const char* name) {
+  return reinterpret_cast<F>(realDlsym(RTLD_NEXT, name));
+}
+
+}  // namespace
+}  // namespace restyle::intercept
+
+// The exec and spawn functions that take an environment of the program's
+// own. (execv, execvp, execl, execlp, system and popen pass environ, which
+// prepareChildEnvironment has already cleaned.) Nothing here throws out:
+// when the environment cannot be built, the program's own is used.
+namespace {
+template <class Fn>
+int withChildEnv(char* const* envp, Fn&& call) {
+  try {
+    restyle::intercept::ChildEnv env(envp);
+    return call(env.get());
+  } catch (...) {
+    return call(envp);
+  }
+}
+}  // namespace
+
+extern "C" __attribute__((visibility("default"))) int execve(const char* path, char* const argv[], char* const envp[]) {
+  using Fn = int (*)(const char*, char* const[], char* const[]);
+  static const Fn real = restyle::intercept::realLibc<Fn>("execve");
+  if (!real) {
+    errno = ENOSYS;
+    return -1;
+  }
+  return withChildEnv(envp, [&](char* const* e) { return real(path, argv, e); });
+}
+
+extern "C" __attribute__((visibility("default"))) int execvpe(const char* file, char* const argv[], char* const envp[]) {
+  using Fn = int (*)(const char*, char* const[], char* const[]);
+  static const Fn real = restyle::intercept::realLibc<Fn>("execvpe");
+  if (!real) {
+    errno = ENOSYS;
+    return -1;
+  }
+  return withChildEnv(envp, [&](char* const* e) { return real(file, argv, e); });
+}
+
+extern "C" __attribute__((visibility("default"))) int fexecve(int fd, char* const argv[], char* const envp[]) {
+  using Fn = int (*)(int, char* const[], char* const[]);
+  static const Fn real = restyle::intercept::realLibc<Fn>("fexecve");
+  if (!real) {
+    errno = ENOSYS;
+    return -1;
+  }
+  return withChildEnv(envp, [&](char* const* e) { return real(fd, argv, e); });
+}
+
+// execle(path, arg0, ..., NULL, envp): the same as execve with the list.
+extern "C" __attribute__((visibility("default"))) int execle(const char* path, const char* arg, ...) {
+  size_t n = 1;
+  va_list ap;
+  va_start(ap, arg);
+  while (va_arg(ap, const char*)) ++n;
+  va_end(ap);
+  // On the stack: a child of vfork() must not allocate.
+  const char** argv = static_cast<const char**>(__builtin_alloca((n + 1) * sizeof(char*)));
+  va_start(ap, arg);
+  argv[0] = arg;
+  for (size_t i = 1; i <= n; ++i) argv[i] = i < n ? va_arg(ap, const char*) : nullptr;
+  (void)va_arg(ap, const char*);  // the NULL that ends the list
+  char* const* envp = va_arg(ap, char* const*);
+  va_end(ap);
+  return execve(path, const_cast<char* const*>(argv), envp);
+}
+
+extern "C" __attribute__((visibility("default"))) int posix_spawn(pid_t* pid, const char* path,
+                                                                  const posix_spawn_file_actions_t* actions,
+                                                                  const posix_spawnattr_t* attr, char* const argv[],
+                                                                  char* const envp[]) {
+  using Fn = int (*)(pid_t*, const char*, const posix_spawn_file_actions_t*, const posix_spawnattr_t*, char* const[],
+                     char* const[]);
+  static const Fn real = restyle::intercept::realLibc<Fn>("posix_spawn");
+  if (!real) return ENOSYS;
+  return withChildEnv(envp, [&](char* const* e) { return real(pid, path, actions, attr, argv, e); });
+}
+
+extern "C" __attribute__((visibility("default"))) int posix_spawnp(pid_t* pid, const char* file,
+                                                                   const posix_spawn_file_actions_t* actions,
+                                                                   const posix_spawnattr_t* attr, char* const argv[],
+                                                                   char* const envp[]) {
+  using Fn = int (*)(pid_t*, const char*, const posix_spawn_file_actions_t*, const posix_spawnattr_t*, char* const[],
+                     char* const[]);
+  static const Fn real = restyle::intercept::realLibc<Fn>("posix_spawnp");
+  if (!real) return ENOSYS;
+  return withChildEnv(envp, [&](char* const* e) { return real(pid, file, actions, attr, argv, e); });
+}

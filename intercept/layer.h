@@ -22,6 +22,8 @@ struct Config {
   FinishMode finish = FinishMode::Auto;  // RESTYLE_FINISH: does glFinish end a frame
   uint64_t max_frame_vertices = 32'000'000;  // RESTYLE_MAX_VERTICES
   int notify_fd = -1;          // RESTYLE_NOTIFY_FD: told "done" when the capture is written
+  bool follow_children = false;  // RESTYLE_FOLLOW_CHILDREN=1: programs it execs get the layer too
+  bool child = false;          // an exec'd child followed from another process: output names get .PID
   PresentConfig present;       // RESTYLE_PRESENT and the presenter's settings (RESTYLE_STYLE, RESTYLE_OUT, ...)
 };
 
@@ -51,6 +53,13 @@ void submitFrame(scene::Stream& stream, bool dropped);
 // The GLX display and drawable a swap in progress on this thread swaps (set
 // by the glXSwapBuffers hook before the frame ends, cleared after).
 void setSwapTarget(void* display, unsigned long drawable);
+
+// GLXWindows (glXCreateWindow) and the X windows they draw into, so that
+// the overlay follows the X window. xWindowOf returns drawable itself when
+// it is no GLXWindow we know of.
+void glxWindowCreated(unsigned long glx_window, unsigned long x_window);
+void glxWindowDestroyed(unsigned long glx_window);
+unsigned long xWindowOf(unsigned long drawable);
 
 // Whether glFinish ends a frame for this context.
 bool finishEndsFrame(const Context& c);

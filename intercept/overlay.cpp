@@ -2,7 +2,8 @@
 // borderless override-redirect window of our own with a Vulkan swapchain,
 // kept exactly over the program's window (same root-relative position and
 // size, queried at every frame, and stacked just above its top-level
-// window), showing the styled frame.
+// window), showing the styled frame. A GLXWindow (glXCreateWindow) is
+// followed through the X window it was made for (layer.cpp's xWindowOf).
 //
 // It never takes the program's input: an override-redirect window is given
 // no focus by a window manager and we never set it, and its input shape is
@@ -16,7 +17,6 @@
 // program's connection. Its Vulkan device is its own too (a Context with the
 // surface and swapchain extensions); the styled pixels are uploaded to it.
 // Everything runs on the thread that ends the frame, under the layer's lock.
-#include <dlfcn.h>
 #include <xcb/shape.h>
 #include <xcb/xcb.h>
 
@@ -318,16 +318,14 @@ Overlay* overlayFor(const FrameTarget& t, std::string& error) {
                                   t.api == uint8_t(Context::Api::Egl) ? "EGL" : "an unknown API") + ")";
     return nullptr;
   }
-  // The name the program opened its display with (libX11's XDisplayString,
-  // which reads it from the Display; libX11 is loaded where there is one).
-  using DisplayStringFn = char* (*)(void*);
-  static const auto display_string = reinterpret_cast<DisplayStringFn>(dlsym(RTLD_DEFAULT, "XDisplayString"));
-  const char* name = display_string ? display_string(t.display) : nullptr;
-  if (!name) {
+  // The name the program opened its display with, read when the frame
+  // ended (layer.cpp): the overlay may run on another thread, after the
+  // program closed that Display, so the Display itself is never read here.
+  if (t.display_name.empty()) {
     error = "cannot tell the program's X display";
     return nullptr;
   }
-  const std::string display = name;
+  const std::string& display = t.display_name;
   std::lock_guard lock(g_create);
   if (!g_overlay) {
     auto* o = new Overlay;
@@ -373,7 +371,7 @@ bool showOverlay(const vk::Pixels& pixels, const FrameTarget& target, std::strin
     }
     char id[32];
     std::snprintf(id, sizeof id, "0x%lx", target.drawable);
-    error = std::string("the swapped drawable ") + id + " is not an X window (a GLXWindow or pbuffer?)";
+    error = std::string("the swapped drawable ") + id + " is not an X window (a GLX pbuffer or pixmap?)";
     return false;
   }
   if (it == o->windows.end()) {

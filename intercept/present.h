@@ -52,7 +52,10 @@ PresentConfig presentConfigFromEnv();
 struct FrameTarget {
   uint8_t api = 0;             // Context::Api
   void* display = nullptr;     // GLX: the Display*
-  unsigned long drawable = 0;  // GLX: the GLXDrawable swapped
+  unsigned long drawable = 0;  // GLX: the X window swapped (a GLXWindow's X window)
+  // GLX: XDisplayString(display), read on the program's thread when the
+  // frame ended; the overlay uses it where the Display may be closed by then.
+  std::string display_name;
 };
 
 // Draws one finished frame; returns the number of images shown so far.
