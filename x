@@ -6,7 +6,7 @@
 #   ./x build [PRESET]   build (default preset: release, into build/)
 #   ./x test [PRESET]    build and run the tests (release; or asan, dev)
 #   ./x demo             run the bundled demo under the layer and draw it in every built-in style
-#   ./x bench            run the benchmarks and rewrite docs/performance.md
+#   ./x bench [ARGS]     run the benchmarks and rewrite docs/performance.md (bench/run.sh ARGS: --only, --quick)
 #   ./x fuzz [SECONDS]   build the libFuzzer targets (clang) and fuzz each for SECONDS (60)
 set -euo pipefail
 cd "$(dirname "$0")"
