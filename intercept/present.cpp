@@ -54,6 +54,9 @@ struct Presenter {
   vk::Pixels pixels;
   Clock::time_point last_frame{};
   double fps = 0;
+  // Params set through restyle ctl, as applied (clamped): a reload of the
+  // same style file keeps them (keepParams).
+  std::vector<std::pair<std::string, std::array<float, 4>>> set_params;
 };
 
 Presenter* g_presenter = nullptr;
@@ -136,6 +139,39 @@ bool start(Presenter& p, const PresentConfig& c) {
   return true;
 }
 
+// After a reload of the same style file: the params restyle ctl set keep
+// their values where the param is still declared with the same type and the
+// value is still in its range; the others go back to the file's default,
+// said in one line. (Another style file starts from its own defaults.)
+void keepParams(Presenter& p, const std::vector<styles::Param>& before) {
+  const auto& now = p.restyler->style()->params;
+  std::string dropped;
+  std::vector<std::pair<std::string, std::array<float, 4>>> kept;
+  for (const auto& [name, value] : p.set_params) {
+    const styles::Param* old = nullptr;
+    for (const auto& q : before)
+      if (q.name == name) old = &q;
+    const styles::Param* fresh = nullptr;
+    for (const auto& q : now)
+      if (q.name == name) fresh = &q;
+    const char* why = nullptr;
+    if (!fresh) why = "no longer declared";
+    else if (old && old->type != fresh->type) why = "another type";
+    else
+      for (int k = 0; k < 4 && !why; ++k)
+        if ((fresh->has_min && value[k] < fresh->min[k]) || (fresh->has_max && value[k] > fresh->max[k]))
+          why = "out of the new range";
+    if (why) {
+      dropped += (dropped.empty() ? "" : ", ") + name + " (" + why + ")";
+      continue;
+    }
+    p.restyler->renderer().setParam(name, value);
+    kept.emplace_back(name, value);
+  }
+  p.set_params = std::move(kept);
+  if (!dropped.empty()) log("reload: back to the default: %s", dropped.c_str());
+}
+
 // Requests queued by other threads, applied here, between frames.
 void applyRequests(Presenter& p, const scene::Stream& stream) {
   std::deque<Request> todo;
@@ -146,8 +182,12 @@ void applyRequests(Presenter& p, const scene::Stream& stream) {
   for (Request& r : todo) {
     std::string error;
     switch (r.kind) {
-      case Request::Style:
+      case Request::Style: {
+        const std::string before_file = p.restyler->style()->file;
+        const std::vector<styles::Param> before = p.restyler->style()->params;
         if (p.restyler->setStyle(r.text, error)) {
+          if (p.restyler->style()->file == before_file) keepParams(p, before);
+          else p.set_params.clear();
           p.style_path = r.text;
           p.last_error.clear();
           log("style %s", p.restyler->style()->name.c_str());
@@ -157,6 +197,7 @@ void applyRequests(Presenter& p, const scene::Stream& stream) {
           log("%s", error.c_str());
         }
         break;
+      }
       case Request::NextStyle: {
         const auto names = styles::builtinStyleNames();
         const std::string now = p.restyler->style()->name;
@@ -164,14 +205,26 @@ void applyRequests(Presenter& p, const scene::Stream& stream) {
         while (i < names.size() && names[i] != now) ++i;
         const size_t n = names.size();
         const size_t next = i == n ? 0 : (i + n + size_t(r.step % int(n) + int(n))) % n;
-        if (p.restyler->setStyle(names[next], error)) p.style_path = names[next];
-        else p.last_error = error;
+        if (p.restyler->setStyle(names[next], error)) {
+          p.style_path = names[next];
+          p.set_params.clear();
+        } else {
+          p.last_error = error;
+        }
         break;
       }
       case Request::Param:
         if (!p.restyler->renderer().setParam(r.text, r.value)) {
           p.last_error = "the style has no param '" + r.text + "'";
           log("%s", p.last_error.c_str());
+        } else {
+          const auto& declared = p.restyler->style()->params;
+          const auto values = p.restyler->renderer().paramValues();
+          for (size_t i = 0; i < declared.size() && i < values.size(); ++i) {
+            if (declared[i].name != r.text) continue;
+            std::erase_if(p.set_params, [&](const auto& kv) { return kv.first == r.text; });
+            p.set_params.emplace_back(r.text, values[i]);
+          }
         }
         break;
       case Request::Capture: {
