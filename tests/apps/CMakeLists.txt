@@ -67,3 +67,19 @@ target_link_libraries(app_overlay PRIVATE OpenGL::GL OpenGL::GLX X11::X11)
 
 # Every GL test program, for the e2e tests' dependencies.
 set(RESTYLE_TEST_APPS ${RESTYLE_OSMESA_APPS} app_glx CACHE INTERNAL "GL test programs")
+
+# The live-presenting edge cases (tests/e2e/live_e2e_test.cpp): app_spawn
+# starts children (exec, spawn, fork) for --follow-children; app_multi has
+# two windows drawn by two threads, a GLXWindow, and an exit that never
+# destroys its context; app_dlclose dlopens and dlcloses libGL twice.
+add_executable(app_spawn app_spawn.c)
+target_link_libraries(app_spawn PRIVATE restyle_app_common PkgConfig::OSMESA)
+add_executable(app_multi app_multi.c)
+target_link_libraries(app_multi PRIVATE OpenGL::GL OpenGL::GLX X11::X11 Threads::Threads)
+add_executable(app_dlclose app_dlclose.c)
+target_link_libraries(app_dlclose PRIVATE X11::X11 ${CMAKE_DL_LIBS})
+foreach(app app_spawn app_multi app_dlclose)
+  if(TARGET restyle_warnings)
+    target_link_libraries(${app} PRIVATE restyle_warnings)
+  endif()
+endforeach()

@@ -117,3 +117,22 @@ target_compile_definitions(restyle_control_e2e_tests PRIVATE
   RESTYLE_E2E_CHILD_ENV="${RESTYLE_E2E_CHILD_ENV}")
 gtest_discover_tests(restyle_control_e2e_tests PROPERTIES TIMEOUT 60 ENVIRONMENT "${RESTYLE_TEST_ENV}")
 add_dependencies(restyle_control_e2e_tests restyle restyle_layer app_fork_loop)
+
+# Live presenting's edge cases (live_e2e_test.cpp): --follow-children
+# (app_spawn: exec, spawn, fork without exec), two threads with two contexts
+# and windows in the overlay, inplace and headless modes, a GLXWindow under
+# the overlay, an exit without glXDestroyContext, dlclose of libGL
+# (app_multi, app_dlclose under Xvfb, read back with XGetImage); ctl params
+# kept across a hot reload (restyle-demo looping).
+add_executable(restyle_live_e2e_tests live_e2e_test.cpp process.cpp)
+target_link_libraries(restyle_live_e2e_tests PRIVATE restyle_vk X11::X11 nlohmann_json::nlohmann_json GTest::gtest_main)
+if(TARGET restyle_warnings)
+  target_link_libraries(restyle_live_e2e_tests PRIVATE restyle_warnings)
+endif()
+target_include_directories(restyle_live_e2e_tests PRIVATE ${CMAKE_SOURCE_DIR})
+target_compile_definitions(restyle_live_e2e_tests PRIVATE
+  RESTYLE_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  RESTYLE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  RESTYLE_E2E_CHILD_ENV="${RESTYLE_E2E_CHILD_ENV}")
+gtest_discover_tests(restyle_live_e2e_tests PROPERTIES TIMEOUT 120 ENVIRONMENT "${RESTYLE_TEST_ENV}")
+add_dependencies(restyle_live_e2e_tests restyle restyle_layer restyle-demo app_spawn app_multi app_dlclose)
