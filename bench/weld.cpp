@@ -525,7 +525,7 @@ int main(int argc, char** argv) {
     s += "set title 'Perturbed copies and gaps against the weld tolerance (" + std::to_string(rel_tols.size()) +
          " tolerances, all scenes)'\n"
          "set logscale x\nset xlabel 'perturbation or gap, in tolerances (0 drawn at 0.03)'\n"
-         "set ylabel 'share'\nset yrange [-0.05:1.05]\nset key bottom right\nset grid\n"
+         "set ylabel 'share'\nset yrange [-0.05:1.05]\nset key outside right\nset grid\n"
          "set arrow from 1, graph 0 to 1, graph 1 nohead dt 2\n"
          "plot for [i=0:" +
          std::to_string(rel_tols.size() - 1) +
@@ -535,7 +535,7 @@ int main(int argc, char** argv) {
          "] $d index i using 1:3 with linespoints dt 3 title sprintf('gaps closed, tolerance %s', word('";
     for (double t : rel_tols) s += fmtG(t) + " ";
     s += "', i+1))\n";
-    if (!restyle::bench::gnuplot(s, plots + "/weld-perturbation.png", error)) fail(error);
+    if (!restyle::bench::gnuplot(s, plots + "/weld-perturbation.png", error, 1100, 560)) fail(error);
 
     std::string t = restyle::bench::datablock("d", tol_rows);
     t += "set multiplot layout 2,1 title 'A noisy program (copies " + fmtG(kNoise) + ", gaps " + fmtG(kGap) +
