@@ -40,6 +40,8 @@ them when there are several).
   restyle ctl param NAME VALUE...  set a param of the running style (1 to 4 numbers;
                                    components not given keep their value)
   restyle ctl capture FILE.rsf     write the next frame's Stream to FILE.rsf
+                                   (FILE.glb|.gltf|.ply|.obj: the frame as a mesh,
+                                   as restyle export writes it)
   restyle ctl status               the presenter's state as JSON: style, params,
                                    enabled, frames, fps, the last frame's stats,
                                    last_error, pid, socket
@@ -185,8 +187,8 @@ CLI::App* addCtlCommand(CLI::App& app, CtlOptions& o) {
   o.param_cmd = ctl->add_subcommand("param", "Set a param of the running style (restyle ctl status lists them)");
   o.param_cmd->add_option("name", o.param, "NAME")->required();
   o.param_cmd->add_option("value", o.values, "VALUE... (1 to 4 numbers; true/false for bools)")->required();
-  o.capture_cmd = ctl->add_subcommand("capture", "Write the next frame's Stream to FILE.rsf");
-  o.capture_cmd->add_option("file", o.capture, "FILE.rsf")->required();
+  o.capture_cmd = ctl->add_subcommand("capture", "Write the next frame's Stream to FILE.rsf, or the frame as a mesh to FILE.glb|.gltf|.ply|.obj");
+  o.capture_cmd->add_option("file", o.capture, "FILE.rsf|.glb|.gltf|.ply|.obj")->required();
   o.status_cmd = ctl->add_subcommand("status", "Print the presenter's state as JSON");
   o.enable_cmd = ctl->add_subcommand("enable", "Turn restyle on or off (off: the program's own image)");
   o.enable_cmd->add_option("on", o.enable, "on|off")->required()->check(

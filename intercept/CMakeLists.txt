@@ -41,7 +41,7 @@ set_target_properties(restyle_layer PROPERTIES
   VISIBILITY_INLINES_HIDDEN ON
   LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/librestyle.map)
 target_include_directories(restyle_layer PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(restyle_layer PRIVATE restyle_mirror restyle_scene restyle_vk restyle_info restyle_warnings nlohmann_json::nlohmann_json
+target_link_libraries(restyle_layer PRIVATE restyle_mirror restyle_scene restyle_export_mesh restyle_vk restyle_info restyle_warnings nlohmann_json::nlohmann_json
   Threads::Threads ${CMAKE_DL_LIBS})
 # The overlay's window: its own X connection (xcb; SHAPE for click-through).
 pkg_check_modules(XCB REQUIRED IMPORTED_TARGET xcb xcb-shape)

@@ -13,6 +13,7 @@
 #include "intercept/control.h"
 #include "intercept/log.h"
 #include "scene/info.h"
+#include "export/mesh.h"
 #include "scene/rsf.h"
 #include "styles/style.h"
 #include "vk/restyler.h"
@@ -228,8 +229,13 @@ void applyRequests(Presenter& p, const scene::Stream& stream) {
         }
         break;
       case Request::Capture: {
+        // A mesh extension (.glb .gltf .ply .obj) writes the frame as a
+        // mesh (export/mesh.h); anything else is a .rsf capture.
         scene::CaptureWriter w;
-        if (!w.open(r.text, error) || !w.append(stream, error) || !w.finish(error)) {
+        const bool ok = exporter::isMeshFormat(exporter::formatOf(r.text))
+                            ? exporter::exportMesh(stream, exporter::ExportOptions{}, r.text, error)
+                            : w.open(r.text, error) && w.append(stream, error) && w.finish(error);
+        if (!ok) {
           p.last_error = "capture: " + error;
           log("%s", p.last_error.c_str());
         } else {
