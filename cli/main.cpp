@@ -72,6 +72,9 @@ The layer (librestyle.so) can also be preloaded by hand; it reads:
   RESTYLE_FAULT=device|pipeline|render
                              (tests) make that step fail: the presenter logs one line
                              and the program's own image is passed through
+  RESTYLE_SKIP_APP_DRAWS=1   overlay, inplace: the program's own draws of what restyle
+                             redraws into its window are not rasterized (run
+                             --skip-app-draws)
   RESTYLE_WATCH=1            reload the style when its file, shaders or
                              includes change (run --watch); a broken edit logs its
                              file:line: message once and the last good style stays
@@ -343,6 +346,7 @@ struct RunOptions {
   uint32_t msaa = 1;
   bool validate = false;
   bool watch = false;
+  bool skip_app_draws = false;
   bool follow_children = false;
   double grace = 2.0;
 };
@@ -376,6 +380,7 @@ int runProgram(const RunOptions& o, const std::vector<std::string>& program) {
     l.env.push_back({"RESTYLE_SKIP", std::to_string(o.skip)});
     if (o.validate) l.env.push_back({"RESTYLE_VALIDATE", "1"});
     if (o.watch) l.env.push_back({"RESTYLE_WATCH", "1"});
+    if (o.skip_app_draws) l.env.push_back({"RESTYLE_SKIP_APP_DRAWS", "1"});
   }
   bool ended_by_us = false;
   const int rc = supervise(l, false, o.grace, ended_by_us);
@@ -475,6 +480,12 @@ int main(int argc, char** argv) {
                 "Programs it execs get the layer too, with the same settings (each its own control socket; "
                 "output files and directories get .PID); without it they run without the layer. A fork "
                 "without exec always passes its GL through");
+  run->add_flag("--skip-app-draws", rn.skip_app_draws,
+                "overlay, inplace: the program's own draws of the geometry restyle redraws are not "
+                "rasterized into its window (GL still runs them: state and errors stay its own), after 30 "
+                "frames with no read of the window; the first read (glReadPixels, copies, blits, glAccum, "
+                "selection) stops it for good. Draws into framebuffer objects, with queries or transform "
+                "feedback, and clears are always drawn");
   run->add_flag("--record", rn.record, "Build every frame's Stream (measures the mirror's cost; nothing is written)");
   run->add_option("program", program, "PROGRAM ARGS... (after --)")->required();
 

@@ -27,6 +27,8 @@ add_library(restyle_layer SHARED
   hooks_lists.cpp
   hooks_state.cpp
   hooks_frame.cpp
+  hooks_skip.cpp
+  skip.cpp
   hooks_glx.cpp
   hooks_egl.cpp
   hooks_osmesa.cpp

@@ -2,6 +2,7 @@
 // glInterleavedArrays, compiled vertex arrays.
 #include "intercept/convert.h"
 #include "intercept/hooks.h"
+#include "intercept/skip.h"
 
 using restyle::intercept::ArrayState;
 using restyle::intercept::Context;
@@ -56,18 +57,18 @@ RESTYLE_VOID_HOOK(glPopClientAttrib, (void), (), ctx->popClientAttrib())
 RESTYLE_VOID_HOOK(glInterleavedArrays, (GLenum format, GLsizei stride, const void* p), (format, stride, p),
                   ctx->interleavedArrays(format, stride, p))
 
-RESTYLE_VOID_HOOK(glDrawArrays, (GLenum mode, GLint first, GLsizei count), (mode, first, count),
+RESTYLE_DRAW_HOOK(glDrawArrays, (GLenum mode, GLint first, GLsizei count), (mode, first, count),
                   ctx->drawArrays(mode, first, count))
-RESTYLE_VOID_HOOK(glDrawElements, (GLenum mode, GLsizei count, GLenum type, const void* indices),
+RESTYLE_DRAW_HOOK(glDrawElements, (GLenum mode, GLsizei count, GLenum type, const void* indices),
                   (mode, count, type, indices), ctx->drawElements(mode, count, type, indices))
-RESTYLE_VOID_HOOK(glDrawRangeElements,
+RESTYLE_DRAW_HOOK(glDrawRangeElements,
                   (GLenum mode, GLuint start, GLuint end, GLsizei count, GLenum type, const void* indices),
                   (mode, start, end, count, type, indices),
                   ctx->drawRangeElements(mode, start, end, count, type, indices))
-RESTYLE_VOID_HOOK(glMultiDrawArrays, (GLenum mode, const GLint* first, const GLsizei* count, GLsizei drawcount),
+RESTYLE_DRAW_HOOK(glMultiDrawArrays, (GLenum mode, const GLint* first, const GLsizei* count, GLsizei drawcount),
                   (mode, first, count, drawcount),
                   if (first && count) for (GLsizei i = 0; i < drawcount; ++i) ctx->drawArrays(mode, first[i], count[i]))
-RESTYLE_VOID_HOOK(glMultiDrawElements,
+RESTYLE_DRAW_HOOK(glMultiDrawElements,
                   (GLenum mode, const GLsizei* count, GLenum type, const void* const* indices, GLsizei drawcount),
                   (mode, count, type, indices, drawcount),
                   if (count && indices) for (GLsizei i = 0; i < drawcount; ++i)

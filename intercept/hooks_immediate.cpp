@@ -1,6 +1,7 @@
 // Immediate mode: glBegin/glEnd and every vertex-attribute command variant.
 #include "intercept/convert.h"
 #include "intercept/hooks.h"
+#include "intercept/skip.h"
 
 using restyle::intercept::Context;
 using restyle::intercept::fbits;
@@ -24,8 +25,18 @@ void secondary(Context* c, float r, float g, float b) { c->call(Op::SecondaryCol
 uint32_t unitOf(GLenum target) { return target - GL_TEXTURE0; }  // past kMaxTexUnits: ignored by the mirror
 }  // namespace
 
-RESTYLE_VOID_HOOK(glBegin, (GLenum mode), (mode), ctx->call(Op::Begin, {mode}))
-RESTYLE_VOID_HOOK(glEnd, (void), (), ctx->call(Op::End, {}))
+// --skip-app-draws: the rasterizer discard spans the whole primitive (it
+// cannot change between glBegin and glEnd).
+RESTYLE_HOOK(void, glBegin, (GLenum mode)) {
+  restyle::intercept::skip::begin(mode);
+  RESTYLE_CALL_REAL(glBegin, (mode));
+  RESTYLE_MIRROR(ctx, ctx->call(Op::Begin, {mode}));
+}
+RESTYLE_HOOK(void, glEnd, (void)) {
+  RESTYLE_CALL_REAL(glEnd, ());
+  restyle::intercept::skip::end();
+  RESTYLE_MIRROR(ctx, ctx->call(Op::End, {}));
+}
 
 // glVertex{2,3,4}{s,i,f,d}[v]
 #define VERTEX_HOOKS(suf, T)                                                                                     \
@@ -112,9 +123,9 @@ RESTYLE_VOID_HOOK(glEdgeFlagv, (const GLboolean* flag), (flag), if (flag) ctx->c
 
 // glRect{s,i,f,d}[v]
 #define RECT_HOOKS(suf, T)                                                                                    \
-  RESTYLE_VOID_HOOK(glRect##suf, (T x1, T y1, T x2, T y2), (x1, y1, x2, y2),                                  \
+  RESTYLE_DRAW_HOOK(glRect##suf, (T x1, T y1, T x2, T y2), (x1, y1, x2, y2),                                  \
                     ctx->rect(float(x1), float(y1), float(x2), float(y2)))                                    \
-  RESTYLE_VOID_HOOK(glRect##suf##v, (const T* a, const T* b), (a, b),                                         \
+  RESTYLE_DRAW_HOOK(glRect##suf##v, (const T* a, const T* b), (a, b),                                         \
                     if (a && b) ctx->rect(float(a[0]), float(a[1]), float(b[0]), float(b[1])))
 RECT_HOOKS(s, GLshort)
 RECT_HOOKS(i, GLint)

@@ -3,6 +3,7 @@
 
 #include "intercept/hooks.h"
 #include "intercept/matrix.h"
+#include "intercept/skip.h"
 
 using restyle::intercept::Context;
 using restyle::intercept::fbits;
@@ -160,7 +161,10 @@ RESTYLE_VOID_HOOK(glDepthRangef, (GLfloat n, GLfloat f), (n, f), doubles2(ctx, O
 // frame's first colour clear, which gives the Stream its background.
 RESTYLE_VOID_HOOK(glClearColor, (GLfloat r, GLfloat g, GLfloat b, GLfloat a), (r, g, b, a),
                   ctx->call(Op::ClearColor, {fbits(r), fbits(g), fbits(b), fbits(a)}))
-RESTYLE_VOID_HOOK(glClear, (GLbitfield mask), (mask), ctx->call(Op::Clear, {mask}))
+// A clear compiled into a list keeps lists from being skipped (skip.h).
+RESTYLE_VOID_HOOK(glClear, (GLbitfield mask), (mask),
+                  if (ctx->compiling()) restyle::intercept::skip::clearCompiled();
+                  ctx->call(Op::Clear, {mask}))
 
 // Textures.
 RESTYLE_VOID_HOOK(glBindTexture, (GLenum target, GLuint texture), (target, texture),

@@ -1,6 +1,9 @@
 #include "intercept/present.h"
 
+#include <unistd.h>
+
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -9,9 +12,12 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <thread>
 
 #include "intercept/control.h"
+#include "intercept/layer.h"
 #include "intercept/log.h"
+#include "intercept/skip.h"
 #include "scene/info.h"
 #include "export/mesh.h"
 #include "scene/rsf.h"
@@ -80,6 +86,7 @@ const char* modeName(PresentMode m) {
 void fail(Presenter& p, const std::string& why) {
   log("%s; passing the program's rendering through", why.c_str());
   p.failed = true;
+  skip::stop("restyle stopped drawing");  // the program's own image is the one seen again
   p.restyler.reset();
   closeOverlay();  // no stale styled image over the program's own
 }
@@ -258,6 +265,7 @@ void publishStatus(const Presenter& p, const PresentConfig& c, const nlohmann::j
                       {"shown", p.shown},
                       {"fps", p.fps},
                       {"last_error", p.last_error}};
+  s.update(skip::status());
   if (p.restyler && p.restyler->style()) {
     s["style"] = p.restyler->style()->name;
     s["style_file"] = p.restyler->style()->file;
@@ -298,6 +306,7 @@ PresentConfig presentConfigFromEnv() {
   if (const char* v = env("RESTYLE_VALIDATE")) c.validate = std::strcmp(v, "1") == 0;
   if (const char* v = env("RESTYLE_WATCH")) c.watch = std::strcmp(v, "1") == 0;
   if (const char* v = env("RESTYLE_FAULT")) c.fault = v;
+  if (const char* v = env("RESTYLE_SKIP_APP_DRAWS")) c.skip_app_draws = std::strcmp(v, "1") == 0;
   return c;
 }
 
@@ -324,8 +333,13 @@ nlohmann::json presentStatus() {
   return shared().status;
 }
 
-uint64_t presentFrame(const PresentConfig& c, const scene::Stream& stream, const FrameTarget& target) noexcept try {
-  if (c.mode == PresentMode::Passthrough) return 0;
+namespace {
+
+// One frame drawn and shown, on the thread given the frame (the program's
+// for inplace, restyle's worker for headless and overlay); `when` is when
+// the program ended it.
+uint64_t processFrame(const PresentConfig& c, const scene::Stream& stream, const FrameTarget& target,
+                      Clock::time_point now) noexcept try {
   if (!g_presenter) {
     g_presenter = new Presenter;  // kept for the process's life, as the layer's other state
     start(*g_presenter, c);
@@ -333,12 +347,14 @@ uint64_t presentFrame(const PresentConfig& c, const scene::Stream& stream, const
   Presenter& p = *g_presenter;
   if (p.failed) return p.shown;
   applyRequests(p, stream);
-  const auto now = Clock::now();
   if (p.seen > 0) {
     const double dt = std::chrono::duration<double>(now - p.last_frame).count();
     if (dt > 0) p.fps = p.fps == 0 ? 1.0 / dt : 0.9 * p.fps + 0.1 / dt;
   }
   p.last_frame = now;
+  // --skip-app-draws may go on only while our image is the one seen: in
+  // inplace every frame must be styled, since it replaces the program's.
+  skip::frameEnded(p.enabled && (c.mode != PresentMode::Inplace || c.every == 1));
   if (!p.enabled || p.seen++ % c.every != 0) {
     if (c.mode == PresentMode::Overlay) idleOverlay(target, !p.enabled);
     publishStatus(p, c, nullptr);
@@ -378,6 +394,7 @@ uint64_t presentFrame(const PresentConfig& c, const scene::Stream& stream, const
   nlohmann::json j = scene::frameJson(stream, p.restyler->frame(), false);
   j["style"] = p.restyler->style()->name;
   if (!image.empty()) j["image"] = image;
+  if (c.skip_app_draws) j.update(skip::status());
   j["render_ms"] = {{"build", times.build_ms},
                     {"buffers", times.buffers_ms},
                     {"upload", times.render.upload_ms},
@@ -395,6 +412,120 @@ uint64_t presentFrame(const PresentConfig& c, const scene::Stream& stream, const
 } catch (...) {
   if (g_presenter) fail(*g_presenter, "internal error in the presenter");
   return g_presenter ? g_presenter->shown : 0;
+}
+
+// The pipeline of the headless mode (issue 6): the program's
+// thread copies the finished frame's Stream into the one job slot and goes
+// on drawing frame N+1 while the worker builds, renders and shows frame N.
+// It waits only while the worker is still busy with the frame before, so no
+// frame is ever dropped, and the image shown is one frame behind the
+// program's at most. Inplace stays on the program's thread: it draws through
+// the program's own GL context, which only that thread may use, into the
+// back buffer about to be swapped, and an image one frame late would show
+// frame N's style over frame N+1's program state. Overlay stays there too:
+// it shows on the program's window through the program's Display, which the
+// program may destroy or close right after its swap (the layer sees
+// neither, as it hooks no Xlib call), so a worker still showing frame N
+// could read a freed Display.
+struct Worker {
+  std::mutex mutex;
+  std::condition_variable cv;
+  bool busy = false, quit = false;
+  PresentConfig config;
+  scene::Stream stream;  // the job: touched by the program's thread only while !busy
+  FrameTarget target;
+  Clock::time_point when;
+  std::thread thread;
+};
+
+Worker* g_worker = nullptr;  // kept for the process's life, as the presenter
+bool g_worker_stopped = false;  // joined at exit: later frames are drawn in place
+pid_t g_owner = 0;              // the process the presenter belongs to
+
+void workerLoop(Worker& w) {
+  std::unique_lock lock(w.mutex);
+  for (;;) {
+    w.cv.wait(lock, [&] { return w.busy || w.quit; });
+    if (!w.busy) return;
+    lock.unlock();
+    processFrame(w.config, w.stream, w.target, w.when);
+    lock.lock();
+    w.busy = false;
+    w.cv.notify_all();
+  }
+}
+
+void waitIdle(Worker& w, std::unique_lock<std::mutex>& lock) {
+  w.cv.wait(lock, [&] { return !w.busy; });
+}
+
+// At exit (programs that exit without destroying their context too): the
+// frame in flight is finished, then the worker ends.
+void stopWorker() {
+  Worker* w = g_worker;
+  if (!w || g_worker_stopped || getpid() != g_owner) return;
+  {
+    std::unique_lock lock(w->mutex);
+    waitIdle(*w, lock);
+    w->quit = true;
+  }
+  w->cv.notify_all();
+  if (w->thread.joinable()) w->thread.join();
+  g_worker_stopped = true;
+}
+
+}  // namespace
+
+uint64_t presentFrame(const PresentConfig& c, const scene::Stream& stream, const FrameTarget& target) noexcept try {
+  if (c.mode == PresentMode::Passthrough) return 0;
+  const pid_t pid = getpid();
+  if (!g_owner) g_owner = pid;
+  // A forked child has no worker and shares the parent's device: it never
+  // draws (its GL is passed through).
+  if (pid != g_owner) return 0;
+  if (c.mode == PresentMode::Overlay) {
+    // A frame the program ended by reading its pixels back (glReadPixels
+    // before its swap: the layer then ends no frame at that swap) names no
+    // window: it is shown on the window of the last frame that did, the
+    // window programs read from; before any swap it is not shown.
+    static FrameTarget last{};
+    const bool read_back = stream.end == scene::FrameEnd::ReadPixels || stream.end == scene::FrameEnd::CopyPixels ||
+                           stream.end == scene::FrameEnd::CopyTexImage;
+    if (!read_back) {
+      if (target.drawable) last = target;
+      return processFrame(c, stream, target, Clock::now());
+    }
+    if (!last.drawable) return g_presenter ? g_presenter->shown : 0;
+    return processFrame(c, stream, last, Clock::now());
+  }
+  if (c.mode != PresentMode::Headless || g_worker_stopped) return processFrame(c, stream, target, Clock::now());
+  if (!g_worker) {
+    auto* w = new Worker;
+    w->config = c;
+    w->thread = std::thread([w] { workerLoop(*w); });
+    g_worker = w;
+    std::atexit(stopWorker);
+  }
+  Worker& w = *g_worker;
+  std::unique_lock lock(w.mutex);
+  waitIdle(w, lock);
+  // The worker is idle: the presenter's state may be read here.
+  if (g_presenter && g_presenter->failed) return g_presenter->shown;
+  const uint64_t shown = g_presenter ? g_presenter->shown : 0;
+  w.stream = stream;  // assigned into last frame's arrays: no allocation once they are large enough
+  w.target = target;
+  w.when = Clock::now();
+  w.busy = true;
+  w.cv.notify_all();
+  // With a frame limit (RESTYLE_FRAMES) the frame that may reach it is
+  // waited for, so the count the layer stops at is of images really shown.
+  if (config().frames && shown + 1 >= config().frames) {
+    waitIdle(w, lock);
+    return g_presenter ? g_presenter->shown : 0;
+  }
+  return shown;
+} catch (...) {
+  return 0;
 }
 
 }  // namespace restyle::intercept

@@ -43,6 +43,7 @@ struct PresentConfig {
   bool validate = false;    // RESTYLE_VALIDATE=1
   bool watch = false;       // RESTYLE_WATCH=1: reload the style when its files change
   std::string fault;        // RESTYLE_FAULT: injected failure (tests): device, pipeline, render
+  bool skip_app_draws = false;  // RESTYLE_SKIP_APP_DRAWS=1 (overlay, inplace): skip.h
 };
 
 // Reads the RESTYLE_* variables of the presenter.
@@ -58,9 +59,14 @@ struct FrameTarget {
   std::string display_name;
 };
 
-// Draws one finished frame; returns the number of images shown so far.
+// Hands one finished frame on; returns the number of images shown so far.
 // Called with the layer's lock held, on the thread that ended the frame,
-// before the real swap (or glFinish).
+// before the real swap (or glFinish). Inplace and overlay draw and show it
+// there and then (overlay: a frame ended by a read-back is shown on the
+// window of the last frame ended by a swap). Headless copies the Stream and returns at once: restyle's worker
+// thread builds, renders and shows it while the program draws the next
+// frame (one frame of latency); the call waits only while the worker is
+// still busy with the frame before, so no frame is dropped.
 uint64_t presentFrame(const PresentConfig& config, const scene::Stream& stream, const FrameTarget& target) noexcept;
 
 // Requests, from any thread; applied at the next frame boundary.

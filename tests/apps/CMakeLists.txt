@@ -83,3 +83,8 @@ foreach(app app_spawn app_multi app_dlclose)
     target_link_libraries(${app} PRIVATE restyle_warnings)
   endif()
 endforeach()
+
+# app_skip_read: reads its framebuffer back on chosen frames, for the
+# --skip-app-draws tests (tests/e2e/skip_e2e_test.cpp).
+add_executable(app_skip_read app_skip_read.c)
+target_link_libraries(app_skip_read PRIVATE OpenGL::GL OpenGL::GLX X11::X11)

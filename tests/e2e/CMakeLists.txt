@@ -136,3 +136,20 @@ target_compile_definitions(restyle_live_e2e_tests PRIVATE
   RESTYLE_E2E_CHILD_ENV="${RESTYLE_E2E_CHILD_ENV}")
 gtest_discover_tests(restyle_live_e2e_tests PROPERTIES TIMEOUT 120 ENVIRONMENT "${RESTYLE_TEST_ENV}")
 add_dependencies(restyle_live_e2e_tests restyle restyle_layer restyle-demo app_spawn app_multi app_dlclose)
+
+# --skip-app-draws (skip_e2e_test.cpp): app_skip_read under the overlay in
+# Xvfb reads its back buffer every frame or at chosen frames and must see its
+# own pixels and state; a program that never reads has its draws skipped
+# (the stats' counters); inplace on restyle-demo shows the same image with
+# and without skipping.
+add_executable(restyle_skip_e2e_tests skip_e2e_test.cpp process.cpp)
+target_link_libraries(restyle_skip_e2e_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+if(TARGET restyle_warnings)
+  target_link_libraries(restyle_skip_e2e_tests PRIVATE restyle_warnings)
+endif()
+target_include_directories(restyle_skip_e2e_tests PRIVATE ${CMAKE_SOURCE_DIR})
+target_compile_definitions(restyle_skip_e2e_tests PRIVATE
+  RESTYLE_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  RESTYLE_E2E_CHILD_ENV="${RESTYLE_E2E_CHILD_ENV}")
+gtest_discover_tests(restyle_skip_e2e_tests PROPERTIES TIMEOUT 90 ENVIRONMENT "${RESTYLE_TEST_ENV}")
+add_dependencies(restyle_skip_e2e_tests restyle restyle_layer restyle-demo app_skip_read)

@@ -1,0 +1,186 @@
+#!/usr/bin/env python3
+"""Overhead of restyle on real programs, each native and under restyle.
+
+Programs (all in Debian or built here):
+  - glxgears (mesa-utils) at each --sizes window: native; `restyle run
+    --present passthrough`; the overlay with toon, pencil and blueprint,
+    each without and with --skip-app-draws. glxgears draws display lists of
+    fixed-function geometry every frame: the case restyle is built for.
+  - restyle-demo (demo/, OSMesa, frames ended by glFinish): native,
+    passthrough, inplace toon without and with --skip-app-draws (OSMesa has
+    no window to lay an overlay on).
+  - es2gears_x11 (mesa-utils-bin): GLES 2 through EGL, shaders and vertex
+    buffers, so only passthrough is measured (restyle's overlay needs a GLX
+    window; the mirror follows fixed-function GL): what the layer costs a
+    program it does not restyle.
+
+Every run preloads bench/swapcount.c (built here with cc) into the program,
+natively too, which counts frames at the program's swap (or glFinish) for
+--seconds after --warmup seconds, with the process's CPU time (all threads)
+and, for styled runs, the styled frames restyle drew over the same window
+(lines of its --stats file). One Xvfb serves every run. All configurations
+run once per round, in an order rotated from round to round, so noise hits
+them alike; each cell is the median of the rounds, and the ratio is that
+median over the median of the same program's native runs.
+
+Usage: overhead.py BUILD_DIR [--rounds N] [--seconds S] [--warmup S]
+                   [--sizes WxH,...] [--only glxgears,demo,es2gears]
+Prints Markdown tables on stdout, progress on stderr.
+"""
+import argparse
+import os
+import shutil
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def start_xvfb():
+    for n in range(80, 120):
+        if os.path.exists("/tmp/.X11-unix/X%d" % n) or os.path.exists("/tmp/.X%d-lock" % n):
+            continue
+        p = subprocess.Popen(["Xvfb", ":%d" % n, "-screen", "0", "1920x1080x24", "-nolisten", "tcp"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        for _ in range(100):
+            if os.path.exists("/tmp/.X11-unix/X%d" % n):
+                return p, ":%d" % n
+            if p.poll() is not None:
+                break
+            time.sleep(0.05)
+        p.kill()
+    sys.exit("overhead: could not start Xvfb")
+
+
+class Runner:
+    def __init__(self, args, tmp, display):
+        self.a = args
+        self.tmp = tmp
+        self.display = display
+        self.build = os.path.abspath(args.build)
+        self.restyle = os.path.join(self.build, "bin", "restyle")
+        self.shim = os.path.join(tmp, "swapcount.so")
+        subprocess.run(["cc", "-O2", "-shared", "-fPIC", "-o", self.shim, os.path.join(HERE, "swapcount.c"), "-ldl"],
+                       check=True)
+        self.runtime = os.path.join(tmp, "runtime")
+        os.makedirs(self.runtime, mode=0o700, exist_ok=True)
+        self.n = 0
+
+    def run(self, program, restyle_args, finish=False):
+        """One run; returns (fps, cpu ms per frame, styled fps or None)."""
+        self.n += 1
+        out = os.path.join(self.tmp, "count-%d.txt" % self.n)
+        stats = os.path.join(self.tmp, "stats-%d.jsonl" % self.n)
+        env = dict(os.environ, DISPLAY=self.display, vblank_mode="0", XDG_RUNTIME_DIR=self.runtime,
+                   SWAPCOUNT_OUT=out, SWAPCOUNT_WARMUP=str(self.a.warmup), SWAPCOUNT_SECONDS=str(self.a.seconds),
+                   LD_PRELOAD=self.shim)
+        if finish:
+            env["SWAPCOUNT_FINISH"] = "1"
+        styled = restyle_args is not None and "passthrough" not in restyle_args
+        if restyle_args is None:
+            cmd = program
+        else:
+            cmd = [self.restyle, "run"] + restyle_args + (["--stats", stats] if styled else []) + ["--"] + program
+        p = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                             start_new_session=True)
+        deadline = time.monotonic() + self.a.warmup + self.a.seconds + 30
+        while not os.path.exists(out) and p.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(0.05)
+        try:
+            os.killpg(p.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        err = p.communicate()[1]
+        if not os.path.exists(out):
+            sys.exit("overhead: no count from %s:\n%s" % (" ".join(cmd), err[-2000:]))
+        frames, seconds, cpu, styled_frames = open(out).read().split()
+        frames, seconds, cpu, styled_frames = int(frames), float(seconds), float(cpu), int(styled_frames)
+        return (frames / seconds, 1000.0 * cpu / max(frames, 1),
+                styled_frames / seconds if styled and styled_frames >= 0 else None)
+
+
+def configurations(a, build):
+    demo = os.path.join(build, "bin", "restyle-demo")
+    cfgs = []  # (program name, configuration name, argv, restyle args or None, frames end at glFinish)
+    only = set(a.only.split(","))
+    if "glxgears" in only:
+        for size in a.sizes.split(","):
+            w, h = size.split("x")
+            prog = ["glxgears", "-geometry", "%sx%s+0+0" % (w, h)]
+            name = "glxgears %s" % size
+            cfgs.append((name, "native", prog, None, False))
+            cfgs.append((name, "passthrough", prog, ["--present", "passthrough"], False))
+            for style in ("toon", "pencil", "blueprint"):
+                cfgs.append((name, "overlay %s" % style, prog, ["--present", "overlay", "--style", style], False))
+                cfgs.append((name, "overlay %s, --skip-app-draws" % style, prog,
+                             ["--present", "overlay", "--style", style, "--skip-app-draws"], False))
+    if "demo" in only and os.path.exists(demo):
+        prog = [demo, "--size", "640x480", "--frames", "1000000", "--out", os.devnull]
+        name = "restyle-demo 640x480 (OSMesa)"
+        cfgs.append((name, "native", prog, None, True))
+        cfgs.append((name, "passthrough", prog, ["--present", "passthrough"], True))
+        cfgs.append((name, "inplace toon", prog, ["--present", "inplace", "--style", "toon"], True))
+        cfgs.append((name, "inplace toon, --skip-app-draws", prog,
+                     ["--present", "inplace", "--style", "toon", "--skip-app-draws"], True))
+    if "es2gears" in only and shutil.which("es2gears_x11"):
+        prog = ["es2gears_x11"]
+        name = "es2gears_x11 (GLES 2, EGL)"
+        cfgs.append((name, "native", prog, None, False))
+        cfgs.append((name, "passthrough", prog, ["--present", "passthrough"], False))
+    return cfgs
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("build")
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--seconds", type=float, default=3.0)
+    ap.add_argument("--warmup", type=float, default=1.5)
+    ap.add_argument("--sizes", default="640x480,1280x720")
+    ap.add_argument("--only", default="glxgears,demo,es2gears")
+    a = ap.parse_args()
+    cfgs = configurations(a, os.path.abspath(a.build))
+    tmp = tempfile.mkdtemp(prefix="restyle-overhead-")
+    xvfb, display = start_xvfb()
+    results = {i: [] for i in range(len(cfgs))}
+    try:
+        r = Runner(a, tmp, display)
+        for rnd in range(a.rounds):
+            order = list(range(len(cfgs)))
+            k = (rnd * 7) % len(order)
+            order = order[k:] + order[:k]
+            if rnd % 2:
+                order.reverse()
+            for i in order:
+                prog, name, argv, rargs, finish = cfgs[i]
+                res = r.run(argv, rargs, finish)
+                results[i].append(res)
+                print("  round %d %s, %s: %.1f fps, %.2f ms CPU a frame%s" %
+                      (rnd + 1, prog, name, res[0], res[1], "" if res[2] is None else ", %.1f styled fps" % res[2]),
+                      file=sys.stderr)
+    finally:
+        xvfb.terminate()
+        shutil.rmtree(tmp, ignore_errors=True)
+
+    print("| program | configuration | fps (median) | ratio to native | styled frames/s | CPU ms/frame | runs (fps) |")
+    print("| --- | --- | ---: | ---: | ---: | ---: | --- |")
+    native = {}
+    for i, (prog, name, _, rargs, _) in enumerate(cfgs):
+        if rargs is None:
+            native[prog] = statistics.median(x[0] for x in results[i])
+    for i, (prog, name, _, rargs, _) in enumerate(cfgs):
+        fps = statistics.median(x[0] for x in results[i])
+        cpu = statistics.median(x[1] for x in results[i])
+        styled = [x[2] for x in results[i] if x[2] is not None]
+        print("| %s | %s | %.1f | %.3f | %s | %.2f | %s |" %
+              (prog, name, fps, fps / native[prog], "%.1f" % statistics.median(styled) if styled else "-", cpu,
+               ", ".join("%.0f" % x[0] for x in results[i])))
+
+
+if __name__ == "__main__":
+    main()
