@@ -314,7 +314,9 @@ TEST_F(FollowChildrenE2E, WithTheFlagEachExecdChildHasTheLayerItsSocketAndOutput
     }
     if (p.role == "child") child_pids.push_back(p.pid);
     if (p.role == "parent") parent_pid = p.pid;
-    if (p.role == "forked") EXPECT_EQ(p.socket, "no");
+    if (p.role == "forked") {
+      EXPECT_EQ(p.socket, "no");
+    }
   }
   ASSERT_EQ(child_pids.size(), 3u);
   // Each exec'd child drew its 3 frames into OUT.PID; the parent its 6 into OUT.
@@ -442,7 +444,6 @@ struct Look {
 };
 
 bool wireframe(const Look& l) { return l.white > 0.6 && l.dark > 0.002 && l.own < 0.01; }
-bool programsOwn(const Look& l) { return l.own > 0.3 && l.white < 0.01; }
 
 class LiveXE2E : public ::testing::Test {
  protected:
@@ -601,6 +602,7 @@ TEST_F(LiveXE2E, TwoThreadsTwoContextsTwoWindowsInEveryMode) {
     EXPECT_EQ(linesWith(c.err(), "passing the program's rendering through"), "") << c.err();
   }
   // Headless: each context's frames styled at its own window's size.
+  fs::remove(tmp_.file("quit"));
   const ProcResult h = run(styled("headless", {binPath("app_multi"), "threads", tmp_.path(), "6"}), env(), kTimeout);
   ASSERT_TRUE(h.ok()) << h.describe() << "\n" << h.err;
   EXPECT_EQ(h.out, native.out);
