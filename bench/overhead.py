@@ -80,22 +80,32 @@ class Runner:
                    LD_PRELOAD=self.shim)
         if finish:
             env["SWAPCOUNT_FINISH"] = "1"
+        env["SWAPCOUNT_STATS"] = stats
         styled = restyle_args is not None and "passthrough" not in restyle_args
         if restyle_args is None:
             cmd = program
         else:
             cmd = [self.restyle, "run"] + restyle_args + (["--stats", stats] if styled else []) + ["--"] + program
-        p = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                             start_new_session=True)
+        errfile = os.path.join(self.tmp, "stderr-%d.txt" % self.n)
+        with open(errfile, "w") as ef:
+            p = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=ef, start_new_session=True)
         deadline = time.monotonic() + self.a.warmup + self.a.seconds + 30
         while not os.path.exists(out) and p.poll() is None and time.monotonic() < deadline:
             time.sleep(0.05)
         time.sleep(0.05)
-        try:
-            os.killpg(p.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        err = p.communicate()[1]
+        # SIGTERM first: `restyle run` ends its program (which runs in a
+        # process group of its own) and then itself.
+        for sig, wait in ((signal.SIGTERM, 5), (signal.SIGKILL, 5)):
+            try:
+                os.killpg(p.pid, sig)
+            except ProcessLookupError:
+                pass
+            try:
+                p.wait(timeout=wait)
+                break
+            except subprocess.TimeoutExpired:
+                pass
+        err = open(errfile, errors="replace").read()
         if not os.path.exists(out):
             sys.exit("overhead: no count from %s:\n%s" % (" ".join(cmd), err[-2000:]))
         frames, seconds, cpu, styled_frames = open(out).read().split()
@@ -120,7 +130,7 @@ def configurations(a, build):
                 cfgs.append((name, "overlay %s, --skip-app-draws" % style, prog,
                              ["--present", "overlay", "--style", style, "--skip-app-draws"], False))
     if "demo" in only and os.path.exists(demo):
-        prog = [demo, "--size", "640x480", "--frames", "1000000", "--out", os.devnull]
+        prog = [demo, "--size", "640x480", "--frames", "100000", "--out", os.devnull]
         name = "restyle-demo 640x480 (OSMesa)"
         cfgs.append((name, "native", prog, None, True))
         cfgs.append((name, "passthrough", prog, ["--present", "passthrough"], True))

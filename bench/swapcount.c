@@ -10,7 +10,8 @@
  *   frames seconds cpu_seconds styled_frames
  * cpu_seconds is the process's user + system time over the window (every
  * thread: the program's, llvmpipe's, lavapipe's and restyle's);
- * styled_frames is how many lines the file RESTYLE_STATS (one per styled
+ * styled_frames is how many lines the file SWAPCOUNT_STATS (restyle's
+ * --stats file, one line per styled
  * frame restyle drew) gained over the window, -1 without it. The program
  * goes on running; the benchmark ends it.
  */
@@ -35,7 +36,9 @@ static double cpu(void) {
 }
 
 static long statsLines(void) {
-  const char* path = getenv("RESTYLE_STATS");
+  /* SWAPCOUNT_STATS: the layer takes the RESTYLE_* variables out of the
+   * environment when it loads (so that children do not inherit them). */
+  const char* path = getenv("SWAPCOUNT_STATS");
   if (!path || !*path) return -1;
   FILE* f = fopen(path, "r");
   if (!f) return 0;
