@@ -4,6 +4,7 @@
 #include <dlfcn.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
@@ -33,11 +34,22 @@ std::string fakeLog() {
 }
 void clearLog() { reinterpret_cast<void (*)()>(dlsym(libgl(), "fakegl_clear"))(); }
 
+bool layerLoaded() {
+  std::FILE* maps = std::fopen("/proc/self/maps", "r");
+  if (!maps) return false;
+  char line[4096];
+  bool found = false;
+  while (!found && std::fgets(line, sizeof line, maps)) found = std::strstr(line, "/librestyle.so") != nullptr;
+  std::fclose(maps);
+  return found;
+}
+
 class Dispatch : public ::testing::Test {
  protected:
   void SetUp() override {
-    const char* preload = std::getenv("LD_PRELOAD");
-    ASSERT_TRUE(preload && std::strstr(preload, "librestyle.so")) << "run under the layer (ctest does)";
+    // The layer takes itself out of LD_PRELOAD when it loads (children run
+    // without it unless followed), so look for it among the loaded objects.
+    ASSERT_TRUE(layerLoaded()) << "run under the layer (ctest does)";
     ASSERT_NE(libgl(), nullptr) << dlerror();
     ASSERT_EQ(objectOf(dlsym(libgl(), "fakegl_log")), "libGL.so.1");
     clearLog();
