@@ -253,6 +253,13 @@ class FollowChildrenE2E : public ::testing::Test {
 };
 
 TEST_F(FollowChildrenE2E, WithoutTheFlagChildrenRunWithoutTheLayer) {
+#if defined(__SANITIZE_ADDRESS__)
+  // ASan's runtime, preloaded ahead of the layer, intercepts posix_spawn
+  // itself and calls libc's directly, past the layer's hook, so the spawned
+  // child's environment is not cleaned (or followed) in sanitizer builds.
+  // The release build runs this test.
+  GTEST_SKIP() << "posix_spawn is ASan's own interceptor in sanitizer builds";
+#endif
   const ProcResult native = runNative();
   ASSERT_TRUE(native.ok()) << native.describe() << "\n" << native.err;
   const ProcResult r = runSpawn(false);
@@ -296,6 +303,13 @@ TEST_F(FollowChildrenE2E, WithoutTheFlagChildrenRunWithoutTheLayer) {
 }
 
 TEST_F(FollowChildrenE2E, WithTheFlagEachExecdChildHasTheLayerItsSocketAndOutput) {
+#if defined(__SANITIZE_ADDRESS__)
+  // ASan's runtime, preloaded ahead of the layer, intercepts posix_spawn
+  // itself and calls libc's directly, past the layer's hook, so the spawned
+  // child's environment is not cleaned (or followed) in sanitizer builds.
+  // The release build runs this test.
+  GTEST_SKIP() << "posix_spawn is ASan's own interceptor in sanitizer builds";
+#endif
   const ProcResult native = runNative();
   ASSERT_TRUE(native.ok()) << native.describe() << "\n" << native.err;
   const ProcResult r = runSpawn(true);
