@@ -68,7 +68,10 @@ static int round_(int k, long frames) {
   }
   int attribs[] = {GLX_RGBA, GLX_DOUBLEBUFFER, GLX_RED_SIZE, 8, GLX_GREEN_SIZE, 8, GLX_BLUE_SIZE, 8, None};
   XVisualInfo* vi = glXChooseVisual(dpy, DefaultScreen(dpy), attribs);
-  if (!vi) return 1;
+  if (!vi) {
+    fprintf(stderr, "app_dlclose: round %d: no visual\n", k);
+    return 1;
+  }
   Window root = RootWindow(dpy, vi->screen);
   XSetWindowAttributes swa;
   swa.colormap = XCreateColormap(dpy, root, vi->visual, AllocNone);
@@ -79,7 +82,10 @@ static int round_(int k, long frames) {
   XMapWindow(dpy, w);
   XSync(dpy, False);
   GLXContext ctx = glXCreateContext(dpy, vi, NULL, True);
-  if (!ctx || !glXMakeCurrent(dpy, w, ctx)) return 1;
+  if (!ctx || !glXMakeCurrent(dpy, w, ctx)) {
+    fprintf(stderr, "app_dlclose: round %d: %s\n", k, ctx ? "glXMakeCurrent failed" : "no context");
+    return 1;
+  }
   for (long i = 0; i < frames; ++i) {
     glViewport(0, 0, 200, 150);
     glClearColor(0.1f, 0.3f, 0.1f, 1.0f);

@@ -664,6 +664,13 @@ TEST_F(LiveXE2E, AProgramThatExitsWithoutDestroyingItsContextEndsCleanly) {
 }
 
 TEST_F(LiveXE2E, LibGLDlopenedDlclosedAndDlopenedAgain) {
+#if defined(__SANITIZE_ADDRESS__)
+  // As with posix_spawn: ASan's runtime, preloaded ahead of the layer,
+  // intercepts dlclose and calls libc's directly, so the layer never learns
+  // that libGL was unloaded and calls into the old mapping (a crash whenever
+  // the new libGL lands elsewhere). The release build runs this test.
+  GTEST_SKIP() << "dlclose is ASan's own interceptor in sanitizer builds";
+#endif
   const ProcResult native = run({binPath("app_dlclose"), "5"}, env(), kTimeout);
   ASSERT_TRUE(native.ok()) << native.describe() << "\n" << native.err;
   const ProcResult r = run(styled("headless", {binPath("app_dlclose"), "5"}), env(), kTimeout);
