@@ -59,7 +59,8 @@ The layer (librestyle.so) can also be preloaded by hand; it reads:
                              window (GLX), following its moves and resizes, never taking
                              focus or clicks; keys F9/F10 next/previous style, F11 restyle
                              on/off, F12 capture the next frame to $XDG_RUNTIME_DIR (or
-                             the working directory)/restyle-capture-N.rsf. Without a
+                             the working directory)/restyle-capture-N.rsf (or .glb,
+                             .gltf, .ply, .obj: RESTYLE_F12_FORMAT). Without a
                              GLX window it logs why and passes the program through
   RESTYLE_STYLE=FILE         the style file, for every mode but passthrough (default passthrough)
   RESTYLE_OUT=DIR            headless: where the images go (restyle-out)
@@ -72,6 +73,8 @@ The layer (librestyle.so) can also be preloaded by hand; it reads:
   RESTYLE_FAULT=device|pipeline|render
                              (tests) make that step fail: the presenter logs one line
                              and the program's own image is passed through
+  RESTYLE_F12_FORMAT=rsf|glb|gltf|ply|obj
+                             overlay: what F12 writes, a capture or a mesh (run --f12-format)
   RESTYLE_SKIP_APP_DRAWS=1   overlay, inplace: the program's own draws of what restyle
                              redraws into its window are not rasterized (run
                              --skip-app-draws)
@@ -348,6 +351,7 @@ struct RunOptions {
   bool watch = false;
   bool skip_app_draws = false;
   bool follow_children = false;
+  std::string f12_format = "rsf";
   double grace = 2.0;
 };
 
@@ -381,6 +385,7 @@ int runProgram(const RunOptions& o, const std::vector<std::string>& program) {
     if (o.validate) l.env.push_back({"RESTYLE_VALIDATE", "1"});
     if (o.watch) l.env.push_back({"RESTYLE_WATCH", "1"});
     if (o.skip_app_draws) l.env.push_back({"RESTYLE_SKIP_APP_DRAWS", "1"});
+    l.env.push_back({"RESTYLE_F12_FORMAT", o.f12_format});
   }
   bool ended_by_us = false;
   const int rc = supervise(l, false, o.grace, ended_by_us);
@@ -480,6 +485,10 @@ int main(int argc, char** argv) {
                 "Programs it execs get the layer too, with the same settings (each its own control socket; "
                 "output files and directories get .PID); without it they run without the layer. A fork "
                 "without exec always passes its GL through");
+  run->add_option("--f12-format", rn.f12_format,
+                  "overlay: what F12 writes: rsf (a capture, the default) or a mesh of the frame (glb, gltf, "
+                  "ply, obj; restyle export)")
+      ->check(CLI::IsMember({"rsf", "glb", "gltf", "ply", "obj"}));
   run->add_flag("--skip-app-draws", rn.skip_app_draws,
                 "overlay, inplace: the program's own draws of the geometry restyle redraws are not "
                 "rasterized into its window (GL still runs them: state and errors stay its own), after 30 "

@@ -256,7 +256,8 @@ std::string capturePath(Overlay& o) {
   if (const char* v = std::getenv("XDG_RUNTIME_DIR"); v && *v && std::filesystem::is_directory(v, ec)) dir = v;
   else dir = std::filesystem::current_path(ec);
   for (;;) {
-    const auto path = dir / ("restyle-capture-" + std::to_string(o.next_capture++) + ".rsf");
+    const auto path =
+        dir / ("restyle-capture-" + std::to_string(o.next_capture++) + "." + config().present.f12_format);
     if (!std::filesystem::exists(path, ec)) return path.string();
   }
 }

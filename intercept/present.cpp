@@ -307,6 +307,13 @@ PresentConfig presentConfigFromEnv() {
   if (const char* v = env("RESTYLE_WATCH")) c.watch = std::strcmp(v, "1") == 0;
   if (const char* v = env("RESTYLE_FAULT")) c.fault = v;
   if (const char* v = env("RESTYLE_SKIP_APP_DRAWS")) c.skip_app_draws = std::strcmp(v, "1") == 0;
+  if (const char* v = env("RESTYLE_F12_FORMAT")) {
+    static const char* const kFormats[] = {"rsf", "glb", "gltf", "ply", "obj"};
+    bool known = false;
+    for (const char* f : kFormats) known = known || std::strcmp(v, f) == 0;
+    if (known) c.f12_format = v;
+    else log("RESTYLE_F12_FORMAT=%s is not one of rsf, glb, gltf, ply, obj; F12 writes .rsf", v);
+  }
   return c;
 }
 

@@ -44,6 +44,7 @@ struct PresentConfig {
   bool watch = false;       // RESTYLE_WATCH=1: reload the style when its files change
   std::string fault;        // RESTYLE_FAULT: injected failure (tests): device, pipeline, render
   bool skip_app_draws = false;  // RESTYLE_SKIP_APP_DRAWS=1 (overlay, inplace): skip.h
+  std::string f12_format = "rsf";  // RESTYLE_F12_FORMAT: what F12 writes (rsf, glb, gltf, ply, obj)
 };
 
 // Reads the RESTYLE_* variables of the presenter.

@@ -557,6 +557,33 @@ TEST_F(OverlayE2E, KeysSwitchStylesToggleAndCapture) {
   EXPECT_EQ(validationLines(err), "") << "Vulkan validation messages";
 }
 
+TEST_F(OverlayE2E, F12WritesAMeshWhenAskedTo) {
+  Child c;
+  ASSERT_TRUE(c.start({cliPath(), "run", "--present", "overlay", "--style", "toon", "--f12-format", "glb", "--",
+                       binPath("app_overlay"), tmp_.path()},
+                      env(), tmp_.path()));
+  const Rect first{50, 60, 300, 200};
+  Window app = 0;
+  ASSERT_TRUE(waitFor("app_overlay's window", [&](const Screen&, std::string&) { return (app = findWindow("app_overlay")) != 0; }))
+      << c.err();
+  ASSERT_TRUE(waitForOverlay(app, first, toon)) << c.err();
+  press(XK_F12);
+  // A complete binary glTF: the file appears under its name only when
+  // written (export/file.cpp renames a finished temporary).
+  const std::string mesh = tmp_.file("restyle-capture-0.glb");
+  ASSERT_TRUE(waitFor("the F12 mesh", [&](const Screen&, std::string& last) {
+    std::string bytes;
+    if (!readFile(mesh, bytes)) return last = "no " + mesh, false;
+    last = std::to_string(bytes.size()) + " bytes";
+    return bytes.size() > 12 && bytes.compare(0, 4, "glTF") == 0;
+  })) << c.err();
+  touch("quit");
+  ASSERT_TRUE(c.wait(kTimeout));
+  EXPECT_EQ(c.exitCode(), 0) << c.err();
+  EXPECT_FALSE(fileExists(tmp_.file("restyle-capture-0.rsf")));
+  EXPECT_EQ(validationLines(c.err()), "") << "Vulkan validation messages";
+}
+
 TEST_F(OverlayE2E, WithoutAGlxWindowTheProgramIsPassedThrough) {
   // app_immediate draws with OSMesa: no window to cover.
   const ProcResult native = run({binPath("app_immediate"), tmp_.file("native.ppm")}, testEnvironment(), kTimeout);
