@@ -201,8 +201,9 @@ TEST_F(HeadlessE2E, ToonGlxgearsWritesFiveFramesWithOutlines) {
   fs::create_directories(out);
   const ProcResult r = restyle({"run", "--present", "headless", "--style", "toon", "--frames", "5", "--out", out,
                                 "--stats", stats, "--validate", "--", findInPath("glxgears")});
+  // No time limit here: speed is measured in bench/, and the run's own
+  // timeout catches a hang.
   ASSERT_TRUE(r.ok()) << r.describe() << "\nstderr:\n" << r.err;
-  EXPECT_LT(r.seconds, 20.0);
   EXPECT_EQ(validationLines(r.err), "") << "Vulkan validation messages";
 
   // Exactly frame-00000.png .. frame-00004.png (and the stats file).
@@ -305,8 +306,9 @@ TEST_F(HeadlessE2E, EveryAndSizeAreHonoured) {
 TEST_F(StylesE2E, DemoWritesEveryStyleAndTheContactSheet) {
   const std::string out = tmp_.file("demo");
   const ProcResult r = restyle({"demo", "--out", out, "--validate"});
+  // No time limit here: speed is measured in bench/, and the run's own
+  // timeout catches a hang.
   ASSERT_TRUE(r.ok()) << r.describe() << "\nstderr:\n" << r.err;
-  EXPECT_LT(r.seconds, 20.0);
   EXPECT_EQ(validationLines(r.err), "") << "Vulkan validation messages";
 
   vk::Pixels own;
