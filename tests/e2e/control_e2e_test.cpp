@@ -67,20 +67,6 @@ using Clock = std::chrono::steady_clock;
 
 constexpr double kTimeout = 30.0;  // hard limit for every child, seconds
 
-std::vector<EnvVar> testEnvironment() {
-  std::vector<EnvVar> env;
-  std::istringstream lines(RESTYLE_E2E_CHILD_ENV);
-  std::string line;
-  while (std::getline(lines, line)) {
-    const size_t eq = line.find('=');
-    if (eq != std::string::npos && eq > 0) env.push_back({line.substr(0, eq), line.substr(eq + 1)});
-  }
-#if defined(__SANITIZE_ADDRESS__)
-  if (!std::getenv("ASAN_OPTIONS")) env.push_back({"ASAN_OPTIONS", "detect_leaks=0:verify_asan_link_order=0"});
-#endif
-  return env;
-}
-
 std::string cliPath() { return std::string(RESTYLE_BIN_DIR) + "/restyle"; }
 
 std::vector<std::string> splitLines(const std::string& text) {

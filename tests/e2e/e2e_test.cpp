@@ -73,22 +73,6 @@ using scene::StreamStats;
 
 constexpr double kTimeout = 30.0;  // hard limit for every child process, seconds
 
-std::vector<EnvVar> testEnvironment() {
-  std::vector<EnvVar> env;
-  std::istringstream lines(RESTYLE_E2E_CHILD_ENV);
-  std::string line;
-  while (std::getline(lines, line)) {
-    const size_t eq = line.find('=');
-    if (eq != std::string::npos && eq > 0) env.push_back({line.substr(0, eq), line.substr(eq + 1)});
-  }
-#if defined(__SANITIZE_ADDRESS__)
-  // Sanitizer builds: Mesa's own leaks are not ours, and the preloaded layer
-  // comes before the ASan runtime in the library list.
-  if (!std::getenv("ASAN_OPTIONS")) env.push_back({"ASAN_OPTIONS", "detect_leaks=0:verify_asan_link_order=0"});
-#endif
-  return env;
-}
-
 std::string binPath(const std::string& name) { return std::string(RESTYLE_BIN_DIR) + "/" + name; }
 std::string layerPath() { return std::string(RESTYLE_LIB_DIR) + "/librestyle.so"; }
 // LD_PRELOAD for passthrough: the layer alone (after the ASan runtime in

@@ -32,18 +32,10 @@ namespace {
 
 constexpr double kTimeout = 30.0;
 
-std::vector<EnvVar> testEnvironment() {
-  std::vector<EnvVar> env;
-  std::istringstream lines(RESTYLE_E2E_CHILD_ENV);
-  std::string line;
-  while (std::getline(lines, line)) {
-    const size_t eq = line.find('=');
-    if (eq != std::string::npos && eq > 0) env.push_back({line.substr(0, eq), line.substr(eq + 1)});
-  }
-#if defined(__SANITIZE_ADDRESS__)
-  if (!std::getenv("ASAN_OPTIONS")) env.push_back({"ASAN_OPTIONS", "detect_leaks=0:verify_asan_link_order=0"});
-#endif
-  // No stray injected faults or caps from the caller's environment.
+// The build's child environment, without stray injected faults or caps
+// from the caller's environment.
+std::vector<EnvVar> faultTestEnvironment() {
+  std::vector<EnvVar> env = testEnvironment();
   env.push_back({"RESTYLE_FAULT", std::nullopt});
   env.push_back({"RESTYLE_MAX_VERTICES", std::nullopt});
   return env;
@@ -91,10 +83,10 @@ class FaultE2E : public ::testing::TestWithParam<Fault> {
 TEST_P(FaultE2E, ProgramOutputIsByteIdenticalToPassthrough) {
   const Fault& f = GetParam();
   const std::string own_png = tmp_.file("own.png"), faulty_png = tmp_.file("faulty.png");
-  const ProcResult own = run(demo(own_png), testEnvironment(), kTimeout);
+  const ProcResult own = run(demo(own_png), faultTestEnvironment(), kTimeout);
   ASSERT_TRUE(own.ok()) << own.describe() << "\n" << own.err;
 
-  std::vector<EnvVar> env = testEnvironment();
+  std::vector<EnvVar> env = faultTestEnvironment();
   env.push_back(f.var);
   std::vector<std::string> args = {binPath("restyle"), "run", "--present", "inplace", "--style", "toon", "--"};
   const std::vector<std::string> program = demo(faulty_png);

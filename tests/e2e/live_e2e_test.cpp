@@ -66,20 +66,6 @@ using Clock = std::chrono::steady_clock;
 constexpr double kTimeout = 60.0;  // hard limit for a child that should end by itself, seconds
 constexpr double kPoll = 20.0;     // how long a screen condition may take to show up, seconds
 
-std::vector<EnvVar> testEnvironment() {
-  std::vector<EnvVar> env;
-  std::istringstream lines(RESTYLE_E2E_CHILD_ENV);
-  std::string line;
-  while (std::getline(lines, line)) {
-    const size_t eq = line.find('=');
-    if (eq != std::string::npos && eq > 0) env.push_back({line.substr(0, eq), line.substr(eq + 1)});
-  }
-#if defined(__SANITIZE_ADDRESS__)
-  if (!std::getenv("ASAN_OPTIONS")) env.push_back({"ASAN_OPTIONS", "detect_leaks=0:verify_asan_link_order=0"});
-#endif
-  return env;
-}
-
 std::string binPath(const std::string& name) { return std::string(RESTYLE_BIN_DIR) + "/" + name; }
 std::string cliPath() { return binPath("restyle"); }
 
@@ -125,85 +111,6 @@ std::string withoutReports(const std::string& out) {
   }
   return kept;
 }
-
-// ---------------------------------------------------------------- a child that runs while the test looks
-
-class Child {
- public:
-  ~Child() { stop(2.0); }
-  bool start(const std::vector<std::string>& argv, const std::vector<EnvVar>& env, const std::string& dir) {
-    out_ = dir + "/child.out";
-    err_ = dir + "/child.err";
-    std::vector<std::string> envs;
-    auto nameOf = [](const std::string& kv) { return kv.substr(0, kv.find('=')); };
-    for (char** e = environ; e && *e; ++e) {
-      const std::string kv = *e;
-      if (nameOf(kv) != "LD_PRELOAD" && nameOf(kv) != "DISPLAY") envs.push_back(kv);
-    }
-    for (const EnvVar& c : env) {
-      std::erase_if(envs, [&](const std::string& kv) { return nameOf(kv) == c.name; });
-      if (c.value) envs.push_back(c.name + "=" + *c.value);
-    }
-    std::vector<std::string> args = argv;
-    std::vector<char*> cargs, cenv;
-    for (auto& s : args) cargs.push_back(s.data());
-    cargs.push_back(nullptr);
-    for (auto& s : envs) cenv.push_back(s.data());
-    cenv.push_back(nullptr);
-    const int out = ::open(out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    const int err = ::open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      ::setpgid(0, 0);
-      const int null_fd = ::open("/dev/null", O_RDONLY);
-      if (null_fd >= 0) ::dup2(null_fd, 0);
-      ::dup2(out, 1);
-      ::dup2(err, 2);
-      ::execve(cargs[0], cargs.data(), cenv.data());
-      ::_exit(127);
-    }
-    ::close(out);
-    ::close(err);
-    if (pid_ > 0) ::setpgid(pid_, pid_);
-    return pid_ > 0;
-  }
-  bool wait(double timeout_s) {
-    const auto until = Clock::now() + std::chrono::duration<double>(timeout_s);
-    while (pid_ > 0 && Clock::now() < until) {
-      if (::waitpid(pid_, &status_, WNOHANG) == pid_) {
-        pid_ = -1;
-        return true;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return pid_ <= 0;
-  }
-  void stop(double grace_s) {
-    if (pid_ <= 0) return;
-    ::kill(pid_, SIGTERM);
-    if (!wait(grace_s)) {
-      ::kill(-pid_, SIGKILL);
-      ::waitpid(pid_, &status_, 0);
-      pid_ = -1;
-    }
-  }
-  int exitCode() const { return WIFEXITED(status_) ? WEXITSTATUS(status_) : 128 + WTERMSIG(status_); }
-  std::string out() const {
-    std::string s;
-    readFile(out_, s);
-    return s;
-  }
-  std::string err() const {
-    std::string s;
-    readFile(err_, s);
-    return s;
-  }
-
- private:
-  pid_t pid_ = -1;
-  int status_ = 0;
-  std::string out_, err_;
-};
 
 // ---------------------------------------------------------------- follow children (no display)
 

@@ -45,6 +45,34 @@ bool fileExists(const std::string& path);
 // Reads a whole file; false (and out empty) when it cannot be read.
 bool readFile(const std::string& path, std::string& out);
 
+// The environment the build asks every child to get (RESTYLE_E2E_CHILD_ENV:
+// the test environment of tests/CMakeLists.txt), plus ASan options in
+// sanitizer builds.
+std::vector<EnvVar> testEnvironment();
+
+// A child that runs while the test looks (an interactive program under
+// restyle): stdout and stderr to DIR/child.out and DIR/child.err, stdin from
+// /dev/null, its own process group, this process's environment minus
+// LD_PRELOAD and DISPLAY with env applied. Stopped (SIGTERM, then SIGKILL)
+// when destroyed.
+class Child {
+ public:
+  ~Child() { stop(2.0); }
+  bool start(const std::vector<std::string>& argv, const std::vector<EnvVar>& env, const std::string& dir);
+  // Waits for it to end by itself; false on timeout.
+  bool wait(double timeout_s);
+  // SIGTERM (restyle passes it to the program), SIGKILL after grace_s.
+  void stop(double grace_s);
+  int exitCode() const;
+  std::string out() const;
+  std::string err() const;
+
+ private:
+  pid_t pid_ = -1;
+  int status_ = 0;
+  std::string out_, err_;
+};
+
 // A fresh directory under $TMPDIR (or /tmp), removed with its contents on
 // destruction unless keep() was called.
 class TempDir {

@@ -72,20 +72,6 @@ constexpr auto kQuiet = std::chrono::milliseconds(1200);
 std::string binPath(const std::string& name) { return std::string(RESTYLE_BIN_DIR) + "/" + name; }
 std::string scene(const std::string& name) { return std::string(RESTYLE_SOURCE_TREE) + "/tests/golden/scenes/" + name; }
 
-std::vector<EnvVar> testEnvironment() {
-  std::vector<EnvVar> env;
-  std::istringstream lines(RESTYLE_E2E_CHILD_ENV);
-  std::string line;
-  while (std::getline(lines, line)) {
-    const size_t eq = line.find('=');
-    if (eq != std::string::npos && eq > 0) env.push_back({line.substr(0, eq), line.substr(eq + 1)});
-  }
-#if defined(__SANITIZE_ADDRESS__)
-  if (!std::getenv("ASAN_OPTIONS")) env.push_back({"ASAN_OPTIONS", "detect_leaks=0:verify_asan_link_order=0"});
-#endif
-  return env;
-}
-
 std::string readText(const std::string& path) {
   std::string s;
   readFile(path, s);
