@@ -507,6 +507,12 @@ uint64_t presentFrame(const PresentConfig& c, const scene::Stream& stream, const
   }
   if (c.mode != PresentMode::Headless || g_worker_stopped) return processFrame(c, stream, target, Clock::now());
   if (!g_worker) {
+    // The first frame is drawn here, on the program's thread: it creates the
+    // device, and with it the Vulkan driver's own exit handlers (Mesa's
+    // util_queue kills its threads at exit). stopWorker is registered after
+    // them, so it runs before them (atexit runs in reverse order) and no
+    // frame is in flight on the worker while the driver is torn down.
+    if (!g_presenter) return processFrame(c, stream, target, Clock::now());
     auto* w = new Worker;
     w->config = c;
     w->thread = std::thread([w] { workerLoop(*w); });
