@@ -28,6 +28,7 @@ Usage: overhead.py BUILD_DIR [--rounds N] [--seconds S] [--warmup S]
 Prints Markdown tables on stdout, progress on stderr.
 """
 import argparse
+import json
 import os
 import shutil
 import signal
@@ -110,8 +111,17 @@ class Runner:
             sys.exit("overhead: no count from %s:\n%s" % (" ".join(cmd), err[-2000:]))
         frames, seconds, cpu, styled_frames = open(out).read().split()
         frames, seconds, cpu, styled_frames = int(frames), float(seconds), float(cpu), int(styled_frames)
+        latency = None
+        if styled and styled_frames > 0 and os.path.exists(stats):
+            # The steady state: as many of the last lines as the window
+            # counted (the few written between its end and the SIGTERM are
+            # steady-state frames too).
+            lines = [json.loads(l) for l in open(stats) if l.strip()]
+            window = lines[-styled_frames:]
+            lat = [l["render_ms"]["latency"] for l in window if "latency" in l.get("render_ms", {})]
+            latency = statistics.median(lat) if lat else None
         return (frames / seconds, 1000.0 * cpu / max(frames, 1),
-                styled_frames / seconds if styled and styled_frames >= 0 else None)
+                styled_frames / seconds if styled and styled_frames >= 0 else None, latency)
 
 
 def configurations(a, build):
@@ -177,8 +187,8 @@ def main():
         xvfb.terminate()
         shutil.rmtree(tmp, ignore_errors=True)
 
-    print("| program | configuration | fps (median) | ratio to native | styled frames/s | CPU ms/frame | runs (fps) |")
-    print("| --- | --- | ---: | ---: | ---: | ---: | --- |")
+    print("| program | configuration | fps (median) | ratio to native | styled frames/s | latency ms | CPU ms/frame | runs (fps) |")
+    print("| --- | --- | ---: | ---: | ---: | ---: | ---: | --- |")
     native = {}
     for i, (prog, name, _, rargs, _) in enumerate(cfgs):
         if rargs is None:
@@ -187,8 +197,10 @@ def main():
         fps = statistics.median(x[0] for x in results[i])
         cpu = statistics.median(x[1] for x in results[i])
         styled = [x[2] for x in results[i] if x[2] is not None]
-        print("| %s | %s | %.1f | %.3f | %s | %.2f | %s |" %
-              (prog, name, fps, fps / native[prog], "%.1f" % statistics.median(styled) if styled else "-", cpu,
+        latency = [x[3] for x in results[i] if x[3] is not None]
+        print("| %s | %s | %.1f | %.3f | %s | %s | %.2f | %s |" %
+              (prog, name, fps, fps / native[prog], "%.1f" % statistics.median(styled) if styled else "-",
+               "%.1f" % statistics.median(latency) if latency else "-", cpu,
                ", ".join("%.0f" % x[0] for x in results[i])))
 
 

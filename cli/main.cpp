@@ -70,9 +70,10 @@ The layer (librestyle.so) can also be preloaded by hand; it reads:
   RESTYLE_EVERY=K            draw every K-th frame
   RESTYLE_DEVICE=NAME|INDEX  the Vulkan device (default lavapipe)
   RESTYLE_VALIDATE=1         Vulkan validation layers on
-  RESTYLE_FAULT=device|pipeline|render
+  RESTYLE_FAULT=device|pipeline|render|slow
                              (tests) make that step fail: the presenter logs one line
-                             and the program's own image is passed through
+                             and the program's own image is passed through; slow:
+                             each styled frame takes 100 ms longer
   RESTYLE_F12_FORMAT=rsf|glb|gltf|ply|obj
                              overlay: what F12 writes, a capture or a mesh (run --f12-format)
   RESTYLE_SKIP_APP_DRAWS=1   overlay, inplace: the program's own draws of what restyle

@@ -385,6 +385,29 @@ void contextMadeCurrent(const void* handle, Context::Api api, bool ok) try {
   internalError(__func__);
 }
 
+// Where the frame ending on this thread was drawn: the swap in progress.
+FrameTarget currentTarget() {
+  FrameTarget target;
+  target.api = uint8_t(t_current ? t_current->api() : Context::Api::Unknown);
+  target.display = t_swap_display;
+  target.drawable = t_swap_drawable;
+  if (t_swap_display) {
+    // libX11 is loaded wherever a GLX program runs; its Display is read
+    // here, on the thread that owns it, never later.
+    using DisplayStringFn = char* (*)(void*);
+    static const auto display_string = reinterpret_cast<DisplayStringFn>(realDlsym(RTLD_DEFAULT, "XDisplayString"));
+    if (const char* name = display_string ? display_string(t_swap_display) : nullptr) target.display_name = name;
+  }
+  return target;
+}
+
+void swapEndedNoFrame() {
+  Global& gl = global();
+  std::lock_guard lock(gl.mutex);
+  if (gl.config.present.mode == PresentMode::Passthrough || gl.exiting) return;
+  presentSwap(gl.config.present, currentTarget());
+}
+
 void submitFrame(scene::Stream& stream, bool dropped) {
   Global& gl = global();
   std::lock_guard lock(gl.mutex);
@@ -392,18 +415,7 @@ void submitFrame(scene::Stream& stream, bool dropped) {
   const Config& c = gl.config;
   if (c.present.mode != PresentMode::Passthrough && !gl.exiting && !gl.capture_done && !dropped &&
       stream.frame >= c.skip) {
-    FrameTarget target;
-    target.api = uint8_t(t_current ? t_current->api() : Context::Api::Unknown);
-    target.display = t_swap_display;
-    target.drawable = t_swap_drawable;
-    if (t_swap_display) {
-      // libX11 is loaded wherever a GLX program runs; its Display is read
-      // here, on the thread that owns it, never later.
-      using DisplayStringFn = char* (*)(void*);
-      static const auto display_string = reinterpret_cast<DisplayStringFn>(realDlsym(RTLD_DEFAULT, "XDisplayString"));
-      if (const char* name = display_string ? display_string(t_swap_display) : nullptr) target.display_name = name;
-    }
-    gl.written = presentFrame(c.present, stream, target);
+    gl.written = presentFrame(c.present, stream, currentTarget());
     if (c.frames && gl.written >= c.frames) {
       gl.capture_done = true;
       gl.recording.store(false, std::memory_order_relaxed);

@@ -49,6 +49,10 @@ void contextMadeCurrent(const void* handle, Context::Api api, bool ok);
 // Called by Context::endFrame with the finished frame. dropped: over the
 // size cap (counted, not written).
 void submitFrame(scene::Stream& stream, bool dropped);
+// Called by Context::endFrame at a swap that ends no frame because the
+// frame before it already ended at a read-back (glReadPixels before the
+// swap): the presenter learns the window those frames are shown on.
+void swapEndedNoFrame();
 
 // The GLX display and drawable a swap in progress on this thread swaps (set
 // by the glXSwapBuffers hook before the frame ends, cleared after).

@@ -909,6 +909,7 @@ void Context::endFrame(scene::FrameEnd reason, bool always) {
     ended_by_read_ = false;
     stream_.clear_color = {0, 0, 0, 0};
     stream_.cleared = false;
+    swapEndedNoFrame();
     return;
   }
   if (empty && !always) return;

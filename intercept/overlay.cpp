@@ -16,7 +16,10 @@
 // program's (process-wide) Xlib error handler, and nothing is sent on the
 // program's connection. Its Vulkan device is its own too (a Context with the
 // surface and swapchain extensions); the styled pixels are uploaded to it.
-// Everything runs on the thread that ends the frame, under the layer's lock.
+// It runs on restyle's worker thread (present.cpp's mailbox; the first frame
+// on the program's thread), a frame or more behind the program: a window the
+// program destroyed since is remembered as gone, and its late frames are
+// dropped.
 #include <xcb/shape.h>
 #include <xcb/xcb.h>
 
@@ -26,6 +29,7 @@
 #include <memory>
 #include <mutex>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include <vulkan/vulkan.h>
@@ -61,6 +65,9 @@ struct Overlay {
   bool shape = false;     // the SHAPE extension: an empty input shape
   std::unique_ptr<vk::Context> vk;
   std::unordered_map<xcb_window_t, std::unique_ptr<OverlayWindow>> windows;
+  // Program windows destroyed while restyle's worker still had their frames
+  // to show (the overlay runs a frame or more behind the program).
+  std::unordered_set<xcb_window_t> gone;
   std::vector<xcb_keycode_t> keys[4];
   bool enabled = true;  // restyle on, as the presenter last said
   uint32_t next_capture = 0;
@@ -290,10 +297,12 @@ void pollEvents(Overlay& o) {
     switch (ev->response_type & 0x7f) {
       case XCB_KEY_PRESS: onKey(o, reinterpret_cast<xcb_key_press_event_t*>(ev)->detail); break;
       case XCB_DESTROY_NOTIFY: {
-        auto it = o.windows.find(reinterpret_cast<xcb_destroy_notify_event_t*>(ev)->window);
+        const xcb_window_t id = reinterpret_cast<xcb_destroy_notify_event_t*>(ev)->window;
+        auto it = o.windows.find(id);
         if (it != o.windows.end()) {
           destroy(o, *it->second);
           o.windows.erase(it);
+          o.gone.insert(id);
         }
         break;
       }
@@ -368,13 +377,16 @@ bool showOverlay(const vk::Pixels& pixels, const FrameTarget& target, std::strin
     if (it != o->windows.end()) {  // destroyed before we heard of it: nothing to cover any more
       destroy(*o, *it->second);
       o->windows.erase(it);
+      o->gone.insert(drawable);
       return true;
     }
+    if (o->gone.count(drawable)) return true;  // a late frame of a window destroyed since
     char id[32];
     std::snprintf(id, sizeof id, "0x%lx", target.drawable);
     error = std::string("the swapped drawable ") + id + " is not an X window (a GLX pbuffer or pixmap?)";
     return false;
   }
+  o->gone.erase(drawable);  // an X id the server gave out again
   if (it == o->windows.end()) {
     auto w = create(*o, drawable, p);
     if (!w) {

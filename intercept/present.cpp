@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
@@ -67,6 +68,19 @@ struct Presenter {
 };
 
 Presenter* g_presenter = nullptr;
+
+// Between the program's thread and the worker, for the modes drawn there
+// (headless, overlay): whether restyle's image is the one seen (set by the
+// presenter at each frame it takes, read where the program ends its frames,
+// for --skip-app-draws), and, once it went away while the program's draws
+// were skipped, the first frame the program draws whole again: the overlay
+// is hidden from that frame on, so the window never shows a frame whose
+// draws were left out. kPending: not known yet.
+constexpr uint64_t kPending = UINT64_MAX;
+std::atomic<bool> g_showing{true};
+std::atomic<uint64_t> g_whole_from{0};
+std::atomic<uint64_t> g_seen{0};      // frames handed to the presenter
+std::atomic<uint64_t> g_replaced{0};  // overlay frames a newer one replaced before they were drawn
 
 const char* env(const char* name) {
   const char* v = std::getenv(name);
@@ -261,7 +275,8 @@ void publishStatus(const Presenter& p, const PresentConfig& c, const nlohmann::j
   nlohmann::json s = {{"mode", modeName(c.mode)},
                       {"enabled", p.enabled && !p.failed},
                       {"failed", p.failed},
-                      {"frames", p.seen},
+                      {"frames", g_seen.load()},
+                      {"replaced", g_replaced.load()},
                       {"shown", p.shown},
                       {"fps", p.fps},
                       {"last_error", p.last_error}};
@@ -343,10 +358,11 @@ nlohmann::json presentStatus() {
 namespace {
 
 // One frame drawn and shown, on the thread given the frame (the program's
-// for inplace, restyle's worker for headless and overlay); `when` is when
-// the program ended it.
+// for inplace and the first frame, restyle's worker for headless and
+// overlay); `when` is when the program ended it; `draw`: not one of the
+// frames --every leaves out.
 uint64_t processFrame(const PresentConfig& c, const scene::Stream& stream, const FrameTarget& target,
-                      Clock::time_point now) noexcept try {
+                      Clock::time_point now, bool draw, bool on_worker) noexcept try {
   if (!g_presenter) {
     g_presenter = new Presenter;  // kept for the process's life, as the layer's other state
     start(*g_presenter, c);
@@ -359,14 +375,22 @@ uint64_t processFrame(const PresentConfig& c, const scene::Stream& stream, const
     if (dt > 0) p.fps = p.fps == 0 ? 1.0 / dt : 0.9 * p.fps + 0.1 / dt;
   }
   p.last_frame = now;
+  p.seen++;
   // --skip-app-draws may go on only while our image is the one seen: in
   // inplace every frame must be styled, since it replaces the program's.
-  skip::frameEnded(p.enabled && (c.mode != PresentMode::Inplace || c.every == 1));
-  if (!p.enabled || p.seen++ % c.every != 0) {
-    if (c.mode == PresentMode::Overlay) idleOverlay(target, !p.enabled);
+  const bool showing = p.enabled && (c.mode != PresentMode::Inplace || c.every == 1);
+  if (!on_worker) {
+    skip::frameEnded(showing);
+  } else {
+    if (!showing && g_showing.load() && skip::engaged()) g_whole_from.store(kPending);
+    g_showing.store(showing);
+  }
+  if (!p.enabled || !draw) {
+    if (c.mode == PresentMode::Overlay) idleOverlay(target, !p.enabled && stream.frame >= g_whole_from.load());
     publishStatus(p, c, nullptr);
     return p.shown;
   }
+  g_whole_from.store(0);
   vk::FrameTimes times;
   p.settings.frame = stream.frame;
   const auto t0 = Clock::now();
@@ -374,6 +398,7 @@ uint64_t processFrame(const PresentConfig& c, const scene::Stream& stream, const
     fail(p, "render: device lost (injected by RESTYLE_FAULT=render)");
     return p.shown;
   }
+  if (c.fault == "slow") std::this_thread::sleep_for(std::chrono::milliseconds(100));
   auto st = p.restyler->render(stream, p.settings, p.pixels, &times);
   if (!st) {
     fail(p, "render: " + st.error().str());
@@ -381,6 +406,7 @@ uint64_t processFrame(const PresentConfig& c, const scene::Stream& stream, const
   }
   std::string error, image;
   bool ok = true;
+  const auto t_show = Clock::now();
   switch (c.mode) {
     case PresentMode::Headless: {
       char name[32];
@@ -398,16 +424,21 @@ uint64_t processFrame(const PresentConfig& c, const scene::Stream& stream, const
     return p.shown;
   }
   p.shown++;
+  const auto t_end = Clock::now();
   nlohmann::json j = scene::frameJson(stream, p.restyler->frame(), false);
   j["style"] = p.restyler->style()->name;
   if (!image.empty()) j["image"] = image;
   if (c.skip_app_draws) j.update(skip::status());
+  if (c.mode == PresentMode::Overlay) j["frames_replaced"] = g_replaced.load();
+  using Ms = std::chrono::duration<double, std::milli>;
   j["render_ms"] = {{"build", times.build_ms},
                     {"buffers", times.buffers_ms},
                     {"upload", times.render.upload_ms},
                     {"draw", times.render.draw_ms},
                     {"readback", times.render.readback_ms},
-                    {"total", std::chrono::duration<double, std::milli>(Clock::now() - t0).count()}};
+                    {"show", Ms(t_end - t_show).count()},
+                    {"total", Ms(t_end - t0).count()},
+                    {"latency", Ms(t_end - now).count()}};
   if (p.stats) {
     std::fprintf(p.stats, "%s\n", j.dump().c_str());
     std::fflush(p.stats);
@@ -421,33 +452,72 @@ uint64_t processFrame(const PresentConfig& c, const scene::Stream& stream, const
   return g_presenter ? g_presenter->shown : 0;
 }
 
-// The pipeline of the headless mode (issue 6): the program's
-// thread copies the finished frame's Stream into the one job slot and goes
-// on drawing frame N+1 while the worker builds, renders and shows frame N.
-// It waits only while the worker is still busy with the frame before, so no
-// frame is ever dropped, and the image shown is one frame behind the
-// program's at most. Inplace stays on the program's thread: it draws through
-// the program's own GL context, which only that thread may use, into the
-// back buffer about to be swapped, and an image one frame late would show
-// frame N's style over frame N+1's program state. Overlay stays there too:
-// it shows on the program's window through the program's Display, which the
-// program may destroy or close right after its swap (the layer sees
-// neither, as it hooks no Xlib call), so a worker still showing frame N
-// could read a freed Display.
+// The pipeline of the headless and overlay modes (issue 6): the program's
+// thread copies the finished frame's Stream into a job slot and goes on
+// drawing frame N+1 while restyle's worker thread builds, renders and shows
+// frame N, so the image shown is one frame behind the program's (the
+// latency is in each stats line, render_ms.latency).
+//
+// Headless writes every frame: the program's thread waits while the worker
+// is still busy with the frame before, so no frame is dropped.
+//
+// Overlay is a mailbox, as VK_PRESENT_MODE_MAILBOX_KHR: the program never
+// waits for restyle. A frame ended while the worker is busy waits in its
+// window's slot, and a newer frame of the same window replaces it (counted
+// in frames_replaced); the worker then takes the oldest waiting window's
+// frame. So the program runs at its own pace, and the overlay shows the
+// newest frame restyle could draw.
+//
+// Inplace stays on the program's thread: it draws through the program's
+// own GL context, which only that thread may use, into the back buffer
+// about to be swapped, and an image one frame late would show frame N's
+// style over frame N+1's program state. The overlay never touches the
+// program's Display (its own X connection, the display's name read when
+// the frame ended), so a program that closes its Display right after its
+// swap is no hazard to the worker.
+struct Job {
+  scene::Stream stream;  // assigned into the last job's arrays: no allocation once they are large enough
+  FrameTarget target;
+  Clock::time_point when;
+  bool draw = true;
+  bool full = false;  // a waiting overlay slot holds a frame
+};
+
 struct Worker {
   std::mutex mutex;
   std::condition_variable cv;
   bool busy = false, quit = false;
   PresentConfig config;
-  scene::Stream stream;  // the job: touched by the program's thread only while !busy
-  FrameTarget target;
-  Clock::time_point when;
+  Job job;                  // the worker's while busy; the program's thread fills it only while idle
+  std::vector<Job> waiting;  // overlay: one slot per window
   std::thread thread;
 };
 
 Worker* g_worker = nullptr;  // kept for the process's life, as the presenter
+FrameTarget g_last_window;   // overlay: the window swapped last (under the layer's lock)
 bool g_worker_stopped = false;  // joined at exit: later frames are drawn in place
 pid_t g_owner = 0;              // the process the presenter belongs to
+
+void fill(Job& to, const scene::Stream& stream, const FrameTarget& target, bool draw) {
+  to.stream = stream;
+  to.target = target;
+  to.when = Clock::now();
+  to.draw = draw;
+}
+
+// The waiting frame ended first, moved into the worker's job; false if none.
+bool takeWaiting(Worker& w) {
+  Job* first = nullptr;
+  for (Job& j : w.waiting)
+    if (j.full && (!first || j.when < first->when)) first = &j;
+  if (!first) return false;
+  std::swap(w.job.stream, first->stream);
+  std::swap(w.job.target, first->target);
+  w.job.when = first->when;
+  w.job.draw = first->draw;
+  first->full = false;
+  return true;
+}
 
 void workerLoop(Worker& w) {
   std::unique_lock lock(w.mutex);
@@ -455,9 +525,9 @@ void workerLoop(Worker& w) {
     w.cv.wait(lock, [&] { return w.busy || w.quit; });
     if (!w.busy) return;
     lock.unlock();
-    processFrame(w.config, w.stream, w.target, w.when);
+    processFrame(w.config, w.job.stream, w.job.target, w.job.when, w.job.draw, true);
     lock.lock();
-    w.busy = false;
+    w.busy = takeWaiting(w);
     w.cv.notify_all();
   }
 }
@@ -467,7 +537,7 @@ void waitIdle(Worker& w, std::unique_lock<std::mutex>& lock) {
 }
 
 // At exit (programs that exit without destroying their context too): the
-// frame in flight is finished, then the worker ends.
+// frames in flight and waiting are finished, then the worker ends.
 void stopWorker() {
   Worker* w = g_worker;
   if (!w || g_worker_stopped || getpid() != g_owner) return;
@@ -481,7 +551,64 @@ void stopWorker() {
   g_worker_stopped = true;
 }
 
+// Hands the frame to the worker (started on the second frame); returns the
+// images shown so far.
+uint64_t handOff(const PresentConfig& c, const scene::Stream& stream, const FrameTarget& target, bool draw) {
+  if (!g_worker) {
+    // The first frame is drawn here, on the program's thread: it creates the
+    // devices, and with them the Vulkan driver's own exit handlers (Mesa's
+    // util_queue kills its threads at exit). stopWorker is registered after
+    // them, so it runs before them (atexit runs in reverse order) and no
+    // frame is in flight on the worker while the driver is torn down.
+    if (!g_presenter) return processFrame(c, stream, target, Clock::now(), draw, false);
+    auto* w = new Worker;
+    w->config = c;
+    w->thread = std::thread([w] { workerLoop(*w); });
+    g_worker = w;
+    std::atexit(stopWorker);
+  }
+  // Where the program ends its frame: the frame after it is drawn whole
+  // unless restyle's image is the one seen.
+  const bool showing = g_showing.load();
+  if (!showing && g_whole_from.load() == kPending) g_whole_from.store(stream.frame + 1);
+  skip::frameEnded(showing);
+
+  Worker& w = *g_worker;
+  std::unique_lock lock(w.mutex);
+  if (c.mode == PresentMode::Headless) waitIdle(w, lock);
+  // The worker is idle or busy with another job: the presenter's failed
+  // flag and count are written only by it, and read here as a hint.
+  if (g_presenter && g_presenter->failed) return g_presenter->shown;
+  const uint64_t shown = g_presenter ? g_presenter->shown : 0;
+  if (!w.busy) {
+    fill(w.job, stream, target, draw);
+    w.busy = true;
+    w.cv.notify_all();
+  } else {
+    Job* slot = nullptr;
+    for (Job& j : w.waiting)
+      if (j.full && j.target.drawable == target.drawable) slot = &j;
+    if (slot) g_replaced.fetch_add(1);
+    for (Job& j : w.waiting)
+      if (!slot && !j.full) slot = &j;
+    if (!slot) slot = &w.waiting.emplace_back();
+    fill(*slot, stream, target, draw);
+    slot->full = true;
+  }
+  // With a frame limit (RESTYLE_FRAMES) the frame that may reach it is
+  // waited for, so the count the layer stops at is of images really shown.
+  if (config().frames && shown + 1 >= config().frames) {
+    waitIdle(w, lock);
+    return g_presenter ? g_presenter->shown : 0;
+  }
+  return shown;
+}
+
 }  // namespace
+
+void presentSwap(const PresentConfig& c, const FrameTarget& target) noexcept {
+  if (c.mode == PresentMode::Overlay && target.drawable) g_last_window = target;
+}
 
 uint64_t presentFrame(const PresentConfig& c, const scene::Stream& stream, const FrameTarget& target) noexcept try {
   if (c.mode == PresentMode::Passthrough) return 0;
@@ -490,53 +617,25 @@ uint64_t presentFrame(const PresentConfig& c, const scene::Stream& stream, const
   // A forked child has no worker and shares the parent's device: it never
   // draws (its GL is passed through).
   if (pid != g_owner) return 0;
+  const bool draw = g_seen.fetch_add(1) % c.every == 0;
+  FrameTarget where = target;
   if (c.mode == PresentMode::Overlay) {
     // A frame the program ended by reading its pixels back (glReadPixels
     // before its swap: the layer then ends no frame at that swap) names no
-    // window: it is shown on the window of the last frame that did, the
-    // window programs read from; before any swap it is not shown.
-    static FrameTarget last{};
+    // window: it is shown on the window swapped last (presentSwap tells of
+    // the swaps after such frames), the window programs read from; before
+    // any swap it is not shown.
     const bool read_back = stream.end == scene::FrameEnd::ReadPixels || stream.end == scene::FrameEnd::CopyPixels ||
                            stream.end == scene::FrameEnd::CopyTexImage;
     if (!read_back) {
-      if (target.drawable) last = target;
-      return processFrame(c, stream, target, Clock::now());
+      if (target.drawable) g_last_window = target;
+    } else {
+      if (!g_last_window.drawable) return g_presenter ? g_presenter->shown : 0;
+      where = g_last_window;
     }
-    if (!last.drawable) return g_presenter ? g_presenter->shown : 0;
-    return processFrame(c, stream, last, Clock::now());
   }
-  if (c.mode != PresentMode::Headless || g_worker_stopped) return processFrame(c, stream, target, Clock::now());
-  if (!g_worker) {
-    // The first frame is drawn here, on the program's thread: it creates the
-    // device, and with it the Vulkan driver's own exit handlers (Mesa's
-    // util_queue kills its threads at exit). stopWorker is registered after
-    // them, so it runs before them (atexit runs in reverse order) and no
-    // frame is in flight on the worker while the driver is torn down.
-    if (!g_presenter) return processFrame(c, stream, target, Clock::now());
-    auto* w = new Worker;
-    w->config = c;
-    w->thread = std::thread([w] { workerLoop(*w); });
-    g_worker = w;
-    std::atexit(stopWorker);
-  }
-  Worker& w = *g_worker;
-  std::unique_lock lock(w.mutex);
-  waitIdle(w, lock);
-  // The worker is idle: the presenter's state may be read here.
-  if (g_presenter && g_presenter->failed) return g_presenter->shown;
-  const uint64_t shown = g_presenter ? g_presenter->shown : 0;
-  w.stream = stream;  // assigned into last frame's arrays: no allocation once they are large enough
-  w.target = target;
-  w.when = Clock::now();
-  w.busy = true;
-  w.cv.notify_all();
-  // With a frame limit (RESTYLE_FRAMES) the frame that may reach it is
-  // waited for, so the count the layer stops at is of images really shown.
-  if (config().frames && shown + 1 >= config().frames) {
-    waitIdle(w, lock);
-    return g_presenter ? g_presenter->shown : 0;
-  }
-  return shown;
+  if (c.mode == PresentMode::Inplace || g_worker_stopped) return processFrame(c, stream, where, Clock::now(), draw, false);
+  return handOff(c, stream, where, draw);
 } catch (...) {
   return 0;
 }

@@ -42,7 +42,7 @@ struct PresentConfig {
   uint64_t every = 1;       // RESTYLE_EVERY: draw every K-th frame
   bool validate = false;    // RESTYLE_VALIDATE=1
   bool watch = false;       // RESTYLE_WATCH=1: reload the style when its files change
-  std::string fault;        // RESTYLE_FAULT: injected failure (tests): device, pipeline, render
+  std::string fault;        // RESTYLE_FAULT (tests): device, pipeline, render fail; slow: 100 ms more per frame drawn
   bool skip_app_draws = false;  // RESTYLE_SKIP_APP_DRAWS=1 (overlay, inplace): skip.h
   std::string f12_format = "rsf";  // RESTYLE_F12_FORMAT: what F12 writes (rsf, glb, gltf, ply, obj)
 };
@@ -62,13 +62,19 @@ struct FrameTarget {
 
 // Hands one finished frame on; returns the number of images shown so far.
 // Called with the layer's lock held, on the thread that ended the frame,
-// before the real swap (or glFinish). Inplace and overlay draw and show it
-// there and then (overlay: a frame ended by a read-back is shown on the
-// window of the last frame ended by a swap). Headless copies the Stream and returns at once: restyle's worker
+// before the real swap (or glFinish). Inplace draws and shows it there and
+// then. Headless and overlay copy the Stream and return: restyle's worker
 // thread builds, renders and shows it while the program draws the next
-// frame (one frame of latency); the call waits only while the worker is
-// still busy with the frame before, so no frame is dropped.
+// frame (one frame of latency). Headless waits while the worker is still
+// busy with the frame before, so no frame is dropped; overlay never waits
+// (a mailbox: a newer frame of the same window replaces one not drawn yet).
+// Overlay: a frame ended by a read-back is shown on the window swapped last.
 uint64_t presentFrame(const PresentConfig& config, const scene::Stream& stream, const FrameTarget& target) noexcept;
+
+// A swap that ended no frame (the frame before it ended at a read-back);
+// the overlay shows frames ended by read-backs on the window swapped last.
+// Called with the layer's lock held, on the thread that swapped.
+void presentSwap(const PresentConfig& config, const FrameTarget& target) noexcept;
 
 // Requests, from any thread; applied at the next frame boundary.
 void requestStyle(const std::string& name_or_path);

@@ -202,6 +202,8 @@ void frameEnded(bool showing) {
   g_engaged.store(showing && n >= kWarmupFrames, std::memory_order_relaxed);
 }
 
+bool engaged() { return g_engaged.load(std::memory_order_relaxed); }
+
 nlohmann::json status() {
   nlohmann::json j = nlohmann::json::object();
   if (!optionOn()) {

@@ -73,6 +73,8 @@ void read(const char* command, bool read_fb_matters);
 // From the presenter at every frame boundary: showing is whether the
 // program's window shows our image in place of its own for the next frame.
 void frameEnded(bool showing);
+// Whether the program's draws are being skipped now.
+bool engaged();
 // The presenter gave up: skipping stops for good.
 void stop(const char* why);
 

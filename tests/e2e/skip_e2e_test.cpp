@@ -11,8 +11,12 @@
 //     skipped display list; glGetError) is its own.
 //   - inplace on restyle-demo (OSMesa): the buffer shows the same styled
 //     image, byte for byte, with and without --skip-app-draws.
+//   - the overlay's mailbox (present.cpp): with restyle slower than the
+//     program (RESTYLE_FAULT=slow), the program never waits; each frame is
+//     either drawn or replaced by a newer one, and the last is drawn.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -106,8 +110,44 @@ TEST_F(SkipE2E, ReadingEveryFrameSeesItsOwnPixelsAndNothingIsSkipped) {
   EXPECT_EQ(a, b);
   // The first read (frame 0) stops skipping before it ever engaged.
   EXPECT_NE(r.err.find("--skip-app-draws: glReadPixels read the window's pixels"), std::string::npos) << r.err;
-  // (No stats lines to check here: the layer ends these frames at the read,
-  // and the overlay has no frame ended by a swap to show them on.)
+  // The layer ends these frames at the read; the overlay shows them on the
+  // window swapped after each, from the second frame on, the last included.
+  const nlohmann::json s = lastStats(tmp_.file("stats.jsonl"));
+  ASSERT_TRUE(s.is_object()) << r.err;
+  EXPECT_EQ(s.value("frame", -1), 44);
+  EXPECT_EQ(s.value("end", ""), "readpixels");
+}
+
+TEST_F(SkipE2E, TheOverlayNeverMakesTheProgramWait) {
+  const int frames = 40;
+  const std::string stats = tmp_.file("stats.jsonl");
+  std::vector<std::string> a = {binPath("restyle"), "run", "--present", "overlay", "--style", "toon", "--stats", stats, "--"};
+  const auto program = app(frames, "none");
+  a.insert(a.end(), program.begin(), program.end());
+  std::vector<EnvVar> e = env();
+  e.push_back({"RESTYLE_FAULT", "slow"});  // 100 ms more per styled frame
+  const ProcResult r = run(a, e, kTimeout);
+  ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
+  std::string text;
+  ASSERT_TRUE(readFile(stats, text));
+  std::istringstream in(text);
+  std::string line;
+  std::vector<int> drawn;
+  int64_t replaced = -1;
+  while (std::getline(in, line)) {
+    const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+    ASSERT_TRUE(j.is_object()) << line;
+    drawn.push_back(j.value("frame", -1));
+    replaced = j.value("frames_replaced", int64_t(-1));
+  }
+  ASSERT_FALSE(drawn.empty());
+  // Every frame is drawn or replaced, newest last; with 100 ms a frame the
+  // program ran ahead (it never waited), so some were replaced.
+  EXPECT_EQ(int64_t(drawn.size()) + replaced, frames);
+  EXPECT_GT(replaced, 0);
+  EXPECT_TRUE(std::is_sorted(drawn.begin(), drawn.end()) && std::adjacent_find(drawn.begin(), drawn.end()) == drawn.end());
+  EXPECT_EQ(drawn.front(), 0);
+  EXPECT_EQ(drawn.back(), frames - 1);
 }
 
 TEST_F(SkipE2E, ReadingOnlyAtChosenFramesSeesItsOwnPixels) {

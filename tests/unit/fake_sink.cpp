@@ -39,6 +39,7 @@ void contextMadeCurrent(const void*, Context::Api, bool) {}
 void submitFrame(scene::Stream& stream, bool dropped) {
   if (!dropped) fakeFrames().push_back(stream);
 }
+void swapEndedNoFrame() {}
 bool finishEndsFrame(const Context&) { return true; }
 void internalError(const char*) noexcept {}
 
