@@ -80,15 +80,18 @@ struct Recipe {
 
 Recipe recipeOf(const styles::Style& s) {
   Recipe r;
-  const float line_width = paramFloat(s, "line_width", 1.0f);
   for (const styles::Pass& p : s.passes) {
     const std::string frag = baseName(p.fragment), vert = baseName(p.vertex), geom = baseName(p.geometry);
     if (p.source == styles::Source::Triangles && r.fill == Fill::None && !r.hide) {
       r.hide = p.depth_test && p.depth_write;
+      // The pass's depth_slope at the params' defaults, as the renderer offsets it.
+      std::vector<std::array<float, 4>> defaults;
+      for (const styles::Param& q : s.params) defaults.push_back(q.value);
+      const float slope_px = p.depth_slope.pixels(defaults);
       if (frag == "toon.frag") {
         r.fill = Fill::Toon;
         r.program_culling = paramFloat(s, "program_culling", 1.0f) != 0;
-        r.fill_slope_px = 0.5f * line_width + 1.0f;
+        r.fill_slope_px = slope_px;
         r.shade_offset = paramFloat(s, "shade_offset", 0.0f);
         for (const auto& t : s.textures)
           if (t.name == "ramp") r.ramp = styles::generateTexture(t);
@@ -99,9 +102,7 @@ Recipe recipeOf(const styles::Style& s) {
         }
         r.fill = Fill::Flat;
         r.fill_color = paramColor(s, "fill", {1, 1, 1, 1});
-        r.fill_slope_px = findParam(s, "depth_slope") ? paramFloat(s, "depth_slope", 1.5f)
-                          : findParam(s, "line_width") ? 0.5f * line_width + 1.0f
-                                                       : 1.5f;
+        r.fill_slope_px = slope_px;
       } else if (frag == "blueprint_fill.frag") {
         r.fill = Fill::Sheet;
       } else {

@@ -2,13 +2,13 @@
 #extension GL_GOOGLE_include_directive : require
 // A flat fill in the param colour `fill` (default white) that writes depth,
 // so the line passes after it hide what it covers. Honours the program's
-// culling. The depth it writes is pushed back by its own depth slope times
-// a few pixels (a slope-scaled polygon offset, as glPolygonOffset(factor, 0)
-// would): half the widest line (line_width, in pixels of the program's
-// window) plus one pixel, or the param depth_slope when declared. So the
-// whole width of a line passes where the surface under it turns away steeply
-// (the inner half of a silhouette line over a curved surface, which a
-// constant bias would hide) while lines behind other surfaces stay hidden.
+// culling. Its pass pushes the depth back by its own depth slope times a
+// few pixels (the pass key depth_slope, a slope-scaled polygon offset as
+// glPolygonOffset(factor, 0)): the built-in styles use half the widest line
+// plus one pixel. So the whole width of a line passes where the surface
+// under it turns away steeply (the inner half of a silhouette line over a
+// curved surface, which a constant bias would hide) while lines behind
+// other surfaces stay hidden.
 // With the bool param show_hidden set it draws nothing (and so hides nothing).
 #include "restyle.glsl"
 #include "mesh.glsl"
@@ -20,15 +20,6 @@ void main() {
   if (show_hidden) discard;
 #endif
   if (rsProgramCulled(rs_batch)) discard;
-#ifdef depth_slope
-  float slope_px = depth_slope * rsPixelScale();
-#elif defined(line_width)
-  float slope_px = (0.5 * line_width + 1.0) * rsPixelScale();
-#else
-  float slope_px = 1.5 * rsPixelScale();
-#endif
-  float z = gl_FragCoord.z;
-  gl_FragDepth = min(z + slope_px * fwidth(z), 1.0);
 #ifdef fill
   out_color = fill;
 #else

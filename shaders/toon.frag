@@ -8,8 +8,10 @@
 // Two-sided: the normal is turned toward the viewer. Honours the program's
 // culling unless the bool param program_culling is false (then every face
 // is drawn and the depth test alone decides: right for solids whose winding
-// the program got wrong). Writes depth pushed back by a slope-scaled offset (as
-// ink_fill.frag) so the whole width of the outlines drawn next shows.
+// the program got wrong). The pass pushes its depth back by a slope-scaled
+// offset (depth_slope in toon.toml) so the whole width of the outlines drawn
+// next shows; the shader does not write gl_FragDepth, which would turn off
+// early depth testing (on lavapipe it cost a fifth of the frame).
 #include "restyle.glsl"
 #include "mesh.glsl"
 
@@ -46,8 +48,4 @@ void main() {
   vec3 tone = texture(ramp, vec2((min(ndl * size, size - 0.5)) / size, 0.5)).rgb;
   vec4 base = baseColor();
   out_color = vec4(base.rgb * tone, 1.0);
-
-  float slope_px = (0.5 * line_width + 1.0) * rsPixelScale();
-  float z = gl_FragCoord.z;
-  gl_FragDepth = min(z + slope_px * fwidth(z), 1.0);
 }

@@ -9,7 +9,9 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -470,7 +472,97 @@ void readEdges(const Table& t, Pass& pass) {
   }
 }
 
-Pass readPass(const toml::node& node, size_t index, const ShaderSearch& search) {
+// depth_slope: a number of pixels, or a sum of terms as a string, each a
+// number, a float param, or a number times a float param:
+// "0.5 * line_width + 1".
+DepthSlope readDepthSlope(const Table& t, const std::vector<Param>& params) {
+  DepthSlope d;
+  const toml::node* n = t.find("depth_slope");
+  if (!n) return d;
+  d.set = true;
+  const int line = lineOf(*n);
+  const std::string what = "'depth_slope' " + t.where();
+  if (n->is_number()) {
+    d.constant = static_cast<float>(t.numberOf("depth_slope", *n));
+  } else if (n->is_string()) {
+    const std::string text(n->as_string()->get());
+    size_t at = 0;
+    const auto skip = [&] {
+      while (at < text.size() && text[at] == ' ') ++at;
+    };
+    // One factor: a number or a param's slot (returned negated - 1).
+    const auto factor = [&](double& value, int64_t& slot) {
+      skip();
+      const size_t from = at;
+      if (at < text.size() && (std::isalpha(static_cast<unsigned char>(text[at])) || text[at] == '_')) {
+        while (at < text.size() && (std::isalnum(static_cast<unsigned char>(text[at])) || text[at] == '_')) ++at;
+        const std::string name = text.substr(from, at - from);
+        auto it = std::find_if(params.begin(), params.end(), [&](const Param& p) { return p.name == name; });
+        if (it == params.end()) fail(line, what + " names '" + name + "', which is not a param of this style");
+        if (it->type != ParamType::Float)
+          fail(line, what + " names '" + name + "', which is not a float param");
+        slot = it - params.begin();
+        return;
+      }
+      char* end = nullptr;
+      value = std::strtod(text.c_str() + from, &end);
+      if (end == text.c_str() + from || !std::isfinite(value))
+        fail(line, what + ": expected a number or a float param at '" + text.substr(from) + "' in \"" + text + "\"");
+      at = size_t(end - text.c_str());
+    };
+    bool first = true;
+    for (;;) {
+      skip();
+      if (at == text.size()) {
+        if (first) fail(line, what + " is empty");
+        break;
+      }
+      double sign = 1;
+      if (!first) {
+        if (text[at] != '+' && text[at] != '-')
+          fail(line, what + ": expected '+' or '-' at '" + text.substr(at) + "' in \"" + text + "\"");
+        sign = text[at] == '-' ? -1 : 1;
+        ++at;
+      }
+      first = false;
+      double coef = sign, value = 1;
+      int64_t slot = -1, a = -1, b = -1;
+      factor(value, a);
+      skip();
+      if (a < 0) coef *= value;
+      if (at < text.size() && text[at] == '*') {
+        ++at;
+        value = 1;
+        factor(value, b);
+        if (a >= 0 && b >= 0) fail(line, what + ": a term may name one param only (\"" + text + "\")");
+        if (b < 0) coef *= value;
+      }
+      slot = a >= 0 ? a : b;
+      if (slot < 0) d.constant += static_cast<float>(coef);
+      else d.terms.push_back({uint32_t(slot), static_cast<float>(coef)});
+    }
+  } else {
+    t.wrongType("depth_slope", *n, "a number or a string (\"0.5 * line_width + 1\")");
+  }
+  // Its furthest reach either way (each param at the end of its range that
+  // pushes furthest) must stay within 1000 pixels.
+  for (int dir : {1, -1}) {
+    double px = d.constant;
+    for (const auto& term : d.terms) {
+      const Param& p = params[term.param];
+      const bool up = (term.coef > 0) == (dir > 0);
+      if (up ? !p.has_max : !p.has_min)
+        fail(line, what + " names '" + p.name + "', which has no " + (up ? "max" : "min") +
+                       ": the offset must stay within [-1000, 1000] pixels");
+      px += term.coef * (up ? p.max[0] : p.min[0]);
+    }
+    if (std::fabs(px) > 1000)
+      fail(line, what + " can reach " + num(px) + " pixels; it must stay within [-1000, 1000]");
+  }
+  return d;
+}
+
+Pass readPass(const toml::node& node, size_t index, const ShaderSearch& search, const std::vector<Param>& params) {
   const std::string numbered = "[[pass]] #" + std::to_string(index + 1);
   const toml::table& tbl = tableOf(node, numbered);
   Pass pass;
@@ -483,7 +575,7 @@ Pass readPass(const toml::node& node, size_t index, const ShaderSearch& search) 
   }
   const Table t(tbl, "in [[pass]] '" + pass.name + "'");
   t.allowOnly({"name", "source", "vertex", "geometry", "fragment", "edges", "classify", "depth_test", "depth_write",
-               "depth_bias", "blend", "cull", "repeat", "silhouettes", "target"});
+               "depth_bias", "depth_slope", "blend", "cull", "repeat", "silhouettes", "target"});
 
   if (auto s = t.choice("source", std::vector<std::string_view>(std::begin(kSources), std::end(kSources))))
     pass.source = static_cast<Source>(*s);
@@ -538,6 +630,10 @@ Pass readPass(const toml::node& node, size_t index, const ShaderSearch& search) 
       fail(t.lineOfKey("depth_bias"), "'depth_bias' " + t.where() + " is " + num(*bias) + ", outside [-1e6, 1e6]");
     pass.depth_bias = static_cast<float>(*bias);
   }
+  pass.depth_slope = readDepthSlope(t, params);
+  if (pass.depth_slope.set && pass.source != Source::Triangles)
+    fail(t.lineOfKey("depth_slope"), "'depth_slope' " + t.where() + " is only allowed with source = \"triangles\" " +
+                                         "(this pass has source = \"" + source + "\")");
   if (auto b = t.choice("blend", {"none", "alpha", "add", "multiply"})) pass.blend = static_cast<Blend>(*b);
   if (auto c = t.choice("cull", {"none", "back", "front"})) pass.cull = static_cast<Cull>(*c);
   if (auto r = t.integer("repeat", 1, 16)) pass.repeat = static_cast<uint32_t>(*r);
@@ -621,7 +717,7 @@ void readStyle(const toml::table& root, const fs::path& file, const std::vector<
   const ShaderSearch search{file.parent_path(), shader_dirs};
   std::map<std::string, int> pass_names;
   for (size_t i = 0; i < a->size(); ++i) {
-    Pass p = readPass(*a->get(i), i, search);
+    Pass p = readPass(*a->get(i), i, search, style.params);
     if (auto it = pass_names.find(p.name); it != pass_names.end())
       fail(p.line, "duplicate pass name '" + p.name + "' (first at line " + std::to_string(it->second) + ")");
     pass_names[p.name] = p.line;

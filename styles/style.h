@@ -89,6 +89,25 @@ enum class Source : uint8_t { Triangles, Edges, Lines, Points, Fullscreen };
 enum class Blend : uint8_t { None, Alpha, Add, Multiply };
 enum class Cull : uint8_t { None, Back, Front };
 
+// A slope-scaled depth offset (as glPolygonOffset(factor, 0)), in pixels of
+// the program's window: constant + the sum of coef * the float param in
+// slot `param` (Style::params order), evaluated at every frame with the
+// params' current values.
+struct DepthSlope {
+  bool set = false;
+  float constant = 0;
+  struct Term {
+    uint32_t param = 0;
+    float coef = 1;
+  };
+  std::vector<Term> terms;
+  float pixels(const std::vector<std::array<float, 4>>& values) const {
+    float px = constant;
+    for (const Term& t : terms) px += t.coef * (t.param < values.size() ? values[t.param][0] : 0.0f);
+    return px;
+  }
+};
+
 struct Pass {
   std::string name;
   Source source = Source::Triangles;
@@ -99,6 +118,7 @@ struct Pass {
   bool classify_gpu = false;
   bool depth_test = true, depth_write = true;
   float depth_bias = 0;
+  DepthSlope depth_slope;                  // depth_slope
   Blend blend = Blend::None;
   Cull cull = Cull::None;
   uint32_t repeat = 1;

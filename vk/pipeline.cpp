@@ -259,6 +259,8 @@ Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& c, ShaderCompil
     // COUNTER_CLOCKWISE makes gl_FrontFacing mean GL_CCW (tested).
     rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
     rs.lineWidth = 1.0f;
+    // depth_slope: the factor is set per frame (vkCmdSetDepthBias), from the params.
+    rs.depthBiasEnable = pass.depth_slope.set ? VK_TRUE : VK_FALSE;
     VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
     ms.rasterizationSamples = pass.target_gbuffer ? VK_SAMPLE_COUNT_1_BIT : samples;
     VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
@@ -294,9 +296,9 @@ Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& c, ShaderCompil
     VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
     cb.attachmentCount = 1;
     cb.pAttachments = &ba;
-    const VkDynamicState dyn[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+    const VkDynamicState dyn[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR, VK_DYNAMIC_STATE_DEPTH_BIAS};
     VkPipelineDynamicStateCreateInfo dy{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
-    dy.dynamicStateCount = 2;
+    dy.dynamicStateCount = pass.depth_slope.set ? 3 : 2;
     dy.pDynamicStates = dyn;
     const VkFormat color_format = pass.target_gbuffer ? kGBufferFormat : Target::kColorFormat;
     VkPipelineRenderingCreateInfo ri{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};

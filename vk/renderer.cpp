@@ -458,6 +458,15 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
     push.pass = uint32_t(p);
     push.cull = pass.cull == styles::Cull::Back ? 1u : pass.cull == styles::Cull::Front ? 2u : 0u;
     vkCmdPushConstants(cb, m.style->layout, VK_SHADER_STAGE_ALL_GRAPHICS, 0, sizeof push, &push);
+    if (pass.depth_slope.set) {
+      // In pixels of the program's window, scaled to the image. Vulkan's
+      // slope factor multiplies max(|dz/dx|, |dz/dy|) (lavapipe, most
+      // drivers); sqrt(2) of it bounds the depth gradient's length, which
+      // is how far the depth changes per pixel across an edge in any
+      // direction.
+      const float px = pass.depth_slope.pixels(m.style->params) * float(height) / float(window[1]);
+      vkCmdSetDepthBias(cb, 0.0f, 0.0f, std::sqrt(2.0f) * px);
+    }
     const bool indexed = pass.source == styles::Source::Triangles || pass.source == styles::Source::Lines ||
                          pass.source == styles::Source::Points;
     if (indexed) {

@@ -156,6 +156,56 @@ TEST_F(LoaderTest, ValuesOutOfRange) {
   EXPECT_EQ(e.str(), at(7) + "'depth_bias' in [[pass]] 'fill' must be finite");
 }
 
+TEST_F(LoaderTest, DepthSlopeIsANumberOrASumOfFloatParams) {
+  const std::string params =
+      "[params]\nline_width = { type = \"float\", default = 2.0, min = 0.5, max = 12.0 }\n"
+      "k = { type = \"float\", default = 1.0, min = 0.0, max = 4.0 }\n";
+  Style s = loads(kHead + params + kPass + "depth_slope = \"0.5 * line_width + 1 - k * 2\"\n");
+  ASSERT_EQ(s.passes.size(), 1u);
+  const DepthSlope& d = s.passes[0].depth_slope;
+  EXPECT_TRUE(d.set);
+  EXPECT_FLOAT_EQ(d.constant, 1.0f);
+  ASSERT_EQ(d.terms.size(), 2u);
+  // Params sorted by name: k is slot 0, line_width slot 1.
+  EXPECT_EQ(d.terms[0].param, 1u);
+  EXPECT_FLOAT_EQ(d.terms[0].coef, 0.5f);
+  EXPECT_EQ(d.terms[1].param, 0u);
+  EXPECT_FLOAT_EQ(d.terms[1].coef, -2.0f);
+  EXPECT_FLOAT_EQ(d.pixels({{3, 0, 0, 0}, {6, 0, 0, 0}}), 0.5f * 6 + 1 - 2 * 3);
+  s = loads(kHead + kPass + "depth_slope = 2.5\n");
+  EXPECT_TRUE(s.passes[0].depth_slope.set);
+  EXPECT_FLOAT_EQ(s.passes[0].depth_slope.pixels({}), 2.5f);
+  EXPECT_FALSE(loads(kHead + kPass).passes[0].depth_slope.set);
+}
+
+TEST_F(LoaderTest, DepthSlopeMistakes) {
+  const std::string params =
+      "[params]\nw = { type = \"float\", default = 2.0, min = 0.5, max = 12.0 }\n"
+      "open = { type = \"float\", default = 2.0 }\nb = { type = \"bool\", default = true }\n";
+  const std::string where = "'depth_slope' in [[pass]] 'fill'";
+  LoadError e = fails(kHead + params + kPass + "depth_slope = \"0.5 * width\"\n");
+  EXPECT_EQ(e.str(), at(11) + where + " names 'width', which is not a param of this style");
+  e = fails(kHead + params + kPass + "depth_slope = \"b\"\n");
+  EXPECT_EQ(e.str(), at(11) + where + " names 'b', which is not a float param");
+  e = fails(kHead + params + kPass + "depth_slope = \"open + 1\"\n");
+  EXPECT_EQ(e.str(), at(11) + where + " names 'open', which has no max: the offset must stay within [-1000, 1000] pixels");
+  e = fails(kHead + params + kPass + "depth_slope = \"w * w\"\n");
+  EXPECT_EQ(e.str(), at(11) + where + ": a term may name one param only (\"w * w\")");
+  e = fails(kHead + params + kPass + "depth_slope = \"w 2\"\n");
+  EXPECT_EQ(e.str(), at(11) + where + ": expected '+' or '-' at '2' in \"w 2\"");
+  e = fails(kHead + params + kPass + "depth_slope = \"1 + * w\"\n");
+  EXPECT_EQ(e.str(), at(11) + where + ": expected a number or a float param at '* w' in \"1 + * w\"");
+  e = fails(kHead + params + kPass + "depth_slope = \"  \"\n");
+  EXPECT_EQ(e.str(), at(11) + where + " is empty");
+  e = fails(kHead + params + kPass + "depth_slope = \"100 * w\"\n");
+  EXPECT_EQ(e.str(), at(11) + where + " can reach 1200 pixels; it must stay within [-1000, 1000]");
+  e = fails(kHead + params + kPass + "depth_slope = [1]\n");
+  EXPECT_EQ(e.str(), at(11) + where + " must be a number or a string (\"0.5 * line_width + 1\"), not an array");
+  e = fails(kHead + "[[pass]]\nname = \"fill\"\nsource = \"edges\"\nedges = [\"silhouette\"]\nvertex = \"a.vert\"\n"
+            "fragment = \"a.frag\"\ndepth_slope = 1\n");
+  EXPECT_EQ(e.str(), at(9) + where + " is only allowed with source = \"triangles\" (this pass has source = \"edges\")");
+}
+
 TEST_F(LoaderTest, UnknownWords) {
   LoadError e = fails(kHead + kPass + "blend = \"screen\"\n");
   EXPECT_EQ(e.str(), at(7) + "'blend' in [[pass]] 'fill' is \"screen\"; expected one of none, alpha, add, multiply");
