@@ -21,10 +21,13 @@ and, for styled runs, the styled frames restyle drew over the same window
 (lines of its --stats file). One Xvfb serves every run. All configurations
 run once per round, in an order rotated from round to round, so noise hits
 them alike; each cell is the median of the rounds, and the ratio is that
-median over the median of the same program's native runs.
+median over the median of the same program's native runs. Then, for the
+passthrough goal (within 3% of native), each program runs --pairs times
+natively and under passthrough back to back, and the ratio of each pair is
+reported (median and range), which drifts far less than the rounds' fps.
 
 Usage: overhead.py BUILD_DIR [--rounds N] [--seconds S] [--warmup S]
-                   [--sizes WxH,...] [--only glxgears,demo,es2gears]
+                   [--sizes WxH,...] [--only glxgears,demo,es2gears] [--pairs N]
 Prints Markdown tables on stdout, progress on stderr.
 """
 import argparse
@@ -71,8 +74,9 @@ class Runner:
         os.makedirs(self.runtime, mode=0o700, exist_ok=True)
         self.n = 0
 
-    def run(self, program, restyle_args, finish=False):
-        """One run; returns (fps, cpu ms per frame, styled fps or None)."""
+    def run(self, program, restyle_args, finish=False, perf=None):
+        """One run; returns (fps, cpu ms per frame, styled fps or None, latency or None).
+        perf: a file for `perf record` of the whole run."""
         self.n += 1
         out = os.path.join(self.tmp, "count-%d.txt" % self.n)
         stats = os.path.join(self.tmp, "stats-%d.jsonl" % self.n)
@@ -87,6 +91,8 @@ class Runner:
             cmd = program
         else:
             cmd = [self.restyle, "run"] + restyle_args + (["--stats", stats] if styled else []) + ["--"] + program
+        if perf:
+            cmd = ["perf", "record", "-q", "-e", "cpu-clock", "-o", perf, "--"] + cmd
         errfile = os.path.join(self.tmp, "stderr-%d.txt" % self.n)
         with open(errfile, "w") as ef:
             p = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=ef, start_new_session=True)
@@ -122,6 +128,27 @@ class Runner:
             latency = statistics.median(lat) if lat else None
         return (frames / seconds, 1000.0 * cpu / max(frames, 1),
                 styled_frames / seconds if styled and styled_frames >= 0 else None, latency)
+
+
+def layer_share(runner, argv, rargs, finish):
+    """One passthrough run under `perf record -e cpu-clock` (all of the
+    program's threads): the percentage of its samples in librestyle.so, the
+    layer's own cost, which no noise between runs blurs. None without perf."""
+    if not shutil.which("perf"):
+        return None
+    data = os.path.join(runner.tmp, "perf-%d.data" % (runner.n + 1))
+    try:
+        runner.run(argv, rargs, finish, perf=data)
+        rep = subprocess.run(["perf", "report", "-i", data, "--no-children", "--sort", "dso", "--stdio", "-q"],
+                             capture_output=True, text=True, timeout=120).stdout
+    except (SystemExit, subprocess.SubprocessError, OSError):
+        return None
+    total = 0.0
+    for line in rep.splitlines():
+        parts = line.split()
+        if len(parts) >= 2 and parts[0].endswith("%") and parts[1] == "librestyle.so":
+            total += float(parts[0][:-1])
+    return total
 
 
 def configurations(a, build):
@@ -163,6 +190,7 @@ def main():
     ap.add_argument("--warmup", type=float, default=1.5)
     ap.add_argument("--sizes", default="640x480,1280x720")
     ap.add_argument("--only", default="glxgears,demo,es2gears")
+    ap.add_argument("--pairs", type=int, default=6)
     a = ap.parse_args()
     cfgs = configurations(a, os.path.abspath(a.build))
     tmp = tempfile.mkdtemp(prefix="restyle-overhead-")
@@ -183,6 +211,25 @@ def main():
                 print("  round %d %s, %s: %.1f fps, %.2f ms CPU a frame%s" %
                       (rnd + 1, prog, name, res[0], res[1], "" if res[2] is None else ", %.1f styled fps" % res[2]),
                       file=sys.stderr)
+        # Passthrough against native in back-to-back pairs (the order
+        # alternating), a ratio per pair: the machine's drift between the
+        # two runs of a pair is small, so the ratios spread far less than
+        # the rounds' fps do.
+        pairs, shares = {}, {}
+        for i, (prog, name, argv, rargs, finish) in enumerate(cfgs):
+            if name != "passthrough":
+                continue
+            pairs[prog] = []
+            for k in range(a.pairs):
+                runs = [(None, "native"), (rargs, "passthrough")]
+                if k % 2:
+                    runs.reverse()
+                got = {}
+                for ra, label in runs:
+                    got[label] = r.run(argv, ra, finish)
+                pairs[prog].append((got["passthrough"][0] / got["native"][0], got["passthrough"][1] / got["native"][1]))
+                print("  pair %d %s: fps ratio %.3f, CPU ratio %.3f" % ((k + 1, prog) + pairs[prog][-1]), file=sys.stderr)
+            shares[prog] = layer_share(r, argv, rargs, finish)
     finally:
         xvfb.terminate()
         shutil.rmtree(tmp, ignore_errors=True)
@@ -202,6 +249,22 @@ def main():
               (prog, name, fps, fps / native[prog], "%.1f" % statistics.median(styled) if styled else "-",
                "%.1f" % statistics.median(latency) if latency else "-", cpu,
                ", ".join("%.0f" % x[0] for x in results[i])))
+
+    if pairs:
+        print()
+        print("Passthrough against native, %d back-to-back pairs per program (the order alternating); "
+              "ratios passthrough / native, median and range over the pairs:" % a.pairs)
+        print()
+        print("| program | fps ratio (median) | fps ratio range | CPU ms/frame ratio (median) | CPU ratio range | "
+              "librestyle.so's share of the CPU samples |")
+        print("| --- | ---: | --- | ---: | --- | ---: |")
+        for prog, rs in pairs.items():
+            f = [x[0] for x in rs]
+            c = [x[1] for x in rs]
+            share = shares.get(prog)
+            print("| %s | %.3f | %.3f - %.3f | %.3f | %.3f - %.3f | %s |" %
+                  (prog, statistics.median(f), min(f), max(f), statistics.median(c), min(c), max(c),
+                   "%.2f%%" % share if share is not None else "-"))
 
 
 if __name__ == "__main__":
