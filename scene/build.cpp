@@ -67,6 +67,53 @@ BuildStats& buildStats() {
   return s;
 }
 
+namespace {
+
+// Whether no location of range ia lies within `margin` of a location of
+// range ib in every axis (the distance the boxes' test uses), for ranges
+// whose boxes overlap. The smaller range's locations inside the other's box
+// (grown by the margin) are the candidates, then the other's inside theirs;
+// those are compared sorted by x. A pair within the margin, or more
+// comparisons than it is worth (then they are welded, as overlapping boxes
+// always were), answers false. Locations that are not finite (NaN) are
+// never within anything.
+bool locationsApart(const std::vector<D3>& eye, const std::vector<uint32_t>& off, const std::vector<RangeEye>& re,
+                    uint32_t ia, uint32_t ib, double margin, std::vector<D3>& near_a, std::vector<D3>& near_b) {
+  if (off[ia + 1] - off[ia] > off[ib + 1] - off[ib]) std::swap(ia, ib);
+  const auto collect = [&](uint32_t range, const double lo[3], const double hi[3], std::vector<D3>& out) {
+    out.clear();
+    for (uint32_t l = off[range]; l < off[range + 1]; ++l) {
+      const D3& p = eye[l];
+      if (p[0] >= lo[0] - margin && p[0] <= hi[0] + margin && p[1] >= lo[1] - margin && p[1] <= hi[1] + margin &&
+          p[2] >= lo[2] - margin && p[2] <= hi[2] + margin)
+        out.push_back(p);
+    }
+  };
+  collect(ia, re[ib].lo, re[ib].hi, near_a);
+  if (near_a.empty()) return true;
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (const D3& p : near_a)
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], p[k]);
+      hi[k] = std::max(hi[k], p[k]);
+    }
+  collect(ib, lo, hi, near_b);
+  if (near_b.empty()) return true;
+  std::sort(near_b.begin(), near_b.end(), [](const D3& p, const D3& q) { return p[0] < q[0]; });
+  size_t budget = 4 * (near_a.size() + near_b.size()) + 100000;
+  for (const D3& p : near_a) {
+    auto it = std::lower_bound(near_b.begin(), near_b.end(), p[0] - margin,
+                               [](const D3& q, double x) { return q[0] < x; });
+    for (; it != near_b.end() && (*it)[0] <= p[0] + margin; ++it) {
+      if (budget-- == 0) return false;
+      if (std::fabs((*it)[1] - p[1]) <= margin && std::fabs((*it)[2] - p[2]) <= margin) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCache* cache) {
   using Mesh = FrameCache::Mesh;
   const uint32_t needs = closeNeeds(options.needs);
@@ -326,13 +373,17 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
       if (!mesh[i]->positions.empty() && re[i].lo[0] <= re[i].hi[0]) all.push_back(uint32_t(i));
     std::sort(all.begin(), all.end(),
               [&](uint32_t a, uint32_t b) { return re[a].lo[0] < re[b].lo[0] || (re[a].lo[0] == re[b].lo[0] && a < b); });
+    // Ranges whose boxes overlap are still apart when no location of one
+    // is within the margin of a location of the other (an object standing
+    // on a floor, one inside a ring): locationsApart.
     for (size_t x = 0; x < all.size(); ++x) {
       RangeEye& a = re[all[x]];
       for (size_t y = x + 1; y < all.size() && re[all[y]].lo[0] <= a.hi[0] + margin; ++y) {
         RangeEye& b = re[all[y]];
-        if (a.group != b.group) continue;
+        if (a.group != b.group || (!a.one_to_one && !b.one_to_one)) continue;
         bool apart = false;
         for (int k = 0; k < 3 && !apart; ++k) apart = b.lo[k] > a.hi[k] + margin || a.lo[k] > b.hi[k] + margin;
+        if (!apart) apart = locationsApart(eye, off, re, all[x], all[y], margin, w.near_a, w.near_b);
         if (!apart) a.one_to_one = b.one_to_one = false;
       }
     }

@@ -238,6 +238,7 @@ struct FrameWork {
   std::vector<RangeEye> re;
   std::vector<M3> normal_matrix;
   std::vector<uint32_t> off, group_first, all, seg_base, voff, range_of_batch, welded_edge;
+  std::vector<D3> near_a, near_b;  // locationsApart's candidates
   std::vector<uint64_t> object_fp;
   std::vector<std::pair<uint64_t, uint32_t>> object_order;
 };

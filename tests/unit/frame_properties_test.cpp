@@ -556,7 +556,7 @@ TEST(FrameShortcuts, OverlappingObjectsAreWelded) {
     expectShortcutsAgree(b.stream);
   }
   {
-    SCOPED_TRACE("a sphere apart, a torus and a cube overlapping, a grid with lines apart");
+    SCOPED_TRACE("a sphere apart, a torus and a cube whose boxes overlap, a grid with lines apart");
     StreamBuilder b;
     b.addTriangles(icosphere(2), translate(-4, 0, -10));
     b.addTriangles(torus(16, 8), translate(0.5, 0, -10) * rotate(30, 1, 0, 0));
@@ -568,11 +568,60 @@ TEST(FrameShortcuts, OverlappingObjectsAreWelded) {
     const BuildStats before = buildStats();
     built(b.stream);
     const Stats st = statsSince(before);
-    EXPECT_EQ(st.one_to_one, 2u);
-    EXPECT_EQ(st.welded, 2u);
+    // The torus and the cube share no location: one to one as well.
+    EXPECT_EQ(st.one_to_one, 4u);
+    EXPECT_EQ(st.welded, 0u);
     for (uint32_t needs : {uint32_t(kNeedAll), uint32_t(kNeedEdges), uint32_t(kNeedLocations),
                            uint32_t(kNeedSilhouettes | kNeedScreen)})
       expectShortcutsAgree(b.stream, options(needs));
+  }
+}
+
+// Boxes that overlap are not enough to weld two objects: only locations
+// within the tolerance of each other's are. A cube standing on a floor and
+// one in a torus's hole are taken one to one (and keep their topology when
+// only the view turns); a cube with a corner on a floor's vertex welds.
+TEST(FrameShortcuts, OverlappingBoxesWeldOnlyWhereLocationsMeet) {
+  const Mat4 floor = translate(0, -1, -10) * rotate(-70, 1, 0, 0) * scale(3, 3, 3);
+  struct Case {
+    const char* name;
+    Mesh other;
+    Mat4 other_mv, cube_mv;
+    bool one_to_one;
+    size_t locations;
+  };
+  const Case cases[] = {
+      {"a cube standing on a floor between its vertices", grid(4, 3), floor,
+       floor * translate(0.1, 0.15, 0.2) * scale(0.2, 0.2, 0.2), true, 20 + 8},
+      {"a cube with a corner on a floor's vertex", grid(4, 3), floor,
+       floor * translate(0.7, 1.0 / 3.0 + 0.2, 0.2) * scale(0.2, 0.2, 0.2), false, 20 + 8 - 1},
+      {"a cube in a torus's hole", torus(16, 8), translate(0, 0, -8) * rotate(30, 1, 0, 0),
+       translate(0, 0, -8) * rotate(30, 1, 0, 0) * scale(0.3, 0.3, 0.3), true, 16 * 8 + 8},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    StreamBuilder b;
+    b.addTriangles(c.other, c.other_mv, {SourceKind::DisplayList, 1, 1});
+    b.addTriangles(cube(), c.cube_mv, {SourceKind::DisplayList, 2, 1});
+    const BuildStats before = buildStats();
+    const Frame f = built(b.stream);
+    const Stats st = statsSince(before);
+    EXPECT_EQ(st.one_to_one, c.one_to_one ? 2u : 0u);
+    EXPECT_EQ(st.welded, c.one_to_one ? 0u : 2u);
+    EXPECT_EQ(f.locations.size(), c.locations);
+    expectShortcutsAgree(b.stream);
+
+    // The whole scene turned: the same topology, kept.
+    FrameCache cache(size_t(4) << 20);
+    Frame reused;
+    buildFrame(b.stream, options(), reused, &cache);
+    StreamBuilder turned;
+    turned.addTriangles(c.other, rotate(3, 0, 0, 1) * c.other_mv, {SourceKind::DisplayList, 1, 1});
+    turned.addTriangles(cube(), rotate(3, 0, 0, 1) * c.cube_mv, {SourceKind::DisplayList, 2, 1});
+    const BuildStats mid = buildStats();
+    buildFrame(turned.stream, options(), reused, &cache);
+    EXPECT_EQ(statsSince(mid).kept_topologies, c.one_to_one ? 1u : 0u);
+    EXPECT_EQ(diffFrames(fullWeld(turned.stream, options()), reused), "");
   }
 }
 
