@@ -81,6 +81,10 @@ std::atomic<bool> g_showing{true};
 std::atomic<uint64_t> g_whole_from{0};
 std::atomic<uint64_t> g_seen{0};      // frames handed to the presenter
 std::atomic<uint64_t> g_replaced{0};  // overlay frames a newer one replaced before they were drawn
+// The presenter's count of images shown and whether it gave up, as the
+// program's thread reads them while the worker may be drawing.
+std::atomic<uint64_t> g_shown{0};
+std::atomic<bool> g_failed{false};
 
 const char* env(const char* name) {
   const char* v = std::getenv(name);
@@ -100,6 +104,7 @@ const char* modeName(PresentMode m) {
 void fail(Presenter& p, const std::string& why) {
   log("%s; passing the program's rendering through", why.c_str());
   p.failed = true;
+  g_failed.store(true);
   skip::stop("restyle stopped drawing");  // the program's own image is the one seen again
   p.restyler.reset();
   closeOverlay();  // no stale styled image over the program's own
@@ -424,6 +429,7 @@ uint64_t processFrame(const PresentConfig& c, const scene::Stream& stream, const
     return p.shown;
   }
   p.shown++;
+  g_shown.store(p.shown);
   const auto t_end = Clock::now();
   nlohmann::json j = scene::frameJson(stream, p.restyler->frame(), false);
   j["style"] = p.restyler->style()->name;
@@ -576,10 +582,8 @@ uint64_t handOff(const PresentConfig& c, const scene::Stream& stream, const Fram
   Worker& w = *g_worker;
   std::unique_lock lock(w.mutex);
   if (c.mode == PresentMode::Headless) waitIdle(w, lock);
-  // The worker is idle or busy with another job: the presenter's failed
-  // flag and count are written only by it, and read here as a hint.
-  if (g_presenter && g_presenter->failed) return g_presenter->shown;
-  const uint64_t shown = g_presenter ? g_presenter->shown : 0;
+  const uint64_t shown = g_shown.load();
+  if (g_failed.load()) return shown;
   if (!w.busy) {
     fill(w.job, stream, target, draw);
     w.busy = true;
@@ -599,7 +603,7 @@ uint64_t handOff(const PresentConfig& c, const scene::Stream& stream, const Fram
   // waited for, so the count the layer stops at is of images really shown.
   if (config().frames && shown + 1 >= config().frames) {
     waitIdle(w, lock);
-    return g_presenter ? g_presenter->shown : 0;
+    return g_shown.load();
   }
   return shown;
 }
@@ -630,7 +634,7 @@ uint64_t presentFrame(const PresentConfig& c, const scene::Stream& stream, const
     if (!read_back) {
       if (target.drawable) g_last_window = target;
     } else {
-      if (!g_last_window.drawable) return g_presenter ? g_presenter->shown : 0;
+      if (!g_last_window.drawable) return g_shown.load();
       where = g_last_window;
     }
   }
