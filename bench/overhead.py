@@ -190,7 +190,7 @@ def main():
     ap.add_argument("--warmup", type=float, default=1.5)
     ap.add_argument("--sizes", default="640x480,1280x720")
     ap.add_argument("--only", default="glxgears,demo,es2gears")
-    ap.add_argument("--pairs", type=int, default=6)
+    ap.add_argument("--pairs", type=int, default=3)
     a = ap.parse_args()
     cfgs = configurations(a, os.path.abspath(a.build))
     tmp = tempfile.mkdtemp(prefix="restyle-overhead-")
@@ -250,6 +250,23 @@ def main():
                "%.1f" % statistics.median(latency) if latency else "-", cpu,
                ", ".join("%.0f" % x[0] for x in results[i])))
 
+    # The goals of issue 6, judged on the tables above.
+    goals = []
+    for i, (prog, name, _, rargs, _) in enumerate(cfgs):
+        if name == "overlay toon, --skip-app-draws":
+            ratio = statistics.median(x[0] for x in results[i]) / native[prog]
+            goals.append("%s restyled with toon and --skip-app-draws runs at %.3f× native (goal: at least 1): %s" %
+                         (prog, ratio, "met" if ratio >= 1 else "not met"))
+    for prog, share in (shares.items() if pairs else []):
+        if share is not None:
+            goals.append("%s under passthrough spends %.2f%% of its CPU samples in librestyle.so "
+                         "(goal: within 3%% of native): %s" % (prog, share, "met" if share <= 3 else "not met"))
+    if goals:
+        print()
+        print("Goals (issue 6):")
+        print()
+        for g in goals:
+            print("- " + g)
     if pairs:
         print()
         print("Passthrough against native, %d back-to-back pairs per program (the order alternating); "

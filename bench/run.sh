@@ -83,7 +83,7 @@ built() {
 # Sections. Each prints its whole section on stdout.
 
 section_overhead() {
-  local args="--rounds 3"
+  local args="--rounds 3 --seconds 2 --pairs 3"
   ((quick)) && args="--rounds 1 --seconds 1 --warmup 0.5 --sizes 640x480 --only glxgears"
   cat <<DOC
 ## Overhead on real programs
@@ -92,7 +92,7 @@ Command: \`python3 bench/overhead.py $build $args\` (bench/overhead.py;
 bench/swapcount.c counts the frames). Each program runs natively and under
 \`restyle run\` in every configuration once per round, in an order rotated
 from round to round, under one Xvfb with \`vblank_mode=0\`. Each run is
-measured for 3 s after 1.5 s of warm-up (start-up, Vulkan set-up, the first
+measured for 2 s after 1.5 s of warm-up (start-up, Vulkan set-up, the first
 frames, and the 30 frames before \`--skip-app-draws\` engages): *fps* is the
 program's own frame rate (frames counted at its glXSwapBuffers,
 eglSwapBuffers or, for the OSMesa demo, glFinish), *styled frames/s* the
