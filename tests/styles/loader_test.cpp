@@ -183,26 +183,24 @@ TEST_F(LoaderTest, DepthSlopeMistakes) {
       "[params]\nw = { type = \"float\", default = 2.0, min = 0.5, max = 12.0 }\n"
       "open = { type = \"float\", default = 2.0 }\nb = { type = \"bool\", default = true }\n";
   const std::string where = "'depth_slope' in [[pass]] 'fill'";
-  LoadError e = fails(kHead + params + kPass + "depth_slope = \"0.5 * width\"\n");
-  EXPECT_EQ(e.str(), at(11) + where + " names 'width', which is not a param of this style");
-  e = fails(kHead + params + kPass + "depth_slope = \"b\"\n");
-  EXPECT_EQ(e.str(), at(11) + where + " names 'b', which is not a float param");
-  e = fails(kHead + params + kPass + "depth_slope = \"open + 1\"\n");
-  EXPECT_EQ(e.str(), at(11) + where + " names 'open', which has no max: the offset must stay within [-1000, 1000] pixels");
-  e = fails(kHead + params + kPass + "depth_slope = \"w * w\"\n");
-  EXPECT_EQ(e.str(), at(11) + where + ": a term may name one param only (\"w * w\")");
-  e = fails(kHead + params + kPass + "depth_slope = \"w 2\"\n");
-  EXPECT_EQ(e.str(), at(11) + where + ": expected '+' or '-' at '2' in \"w 2\"");
-  e = fails(kHead + params + kPass + "depth_slope = \"1 + * w\"\n");
-  EXPECT_EQ(e.str(), at(11) + where + ": expected a number or a float param at '* w' in \"1 + * w\"");
-  e = fails(kHead + params + kPass + "depth_slope = \"  \"\n");
-  EXPECT_EQ(e.str(), at(11) + where + " is empty");
-  e = fails(kHead + params + kPass + "depth_slope = \"100 * w\"\n");
-  EXPECT_EQ(e.str(), at(11) + where + " can reach 1200 pixels; it must stay within [-1000, 1000]");
-  e = fails(kHead + params + kPass + "depth_slope = [1]\n");
-  EXPECT_EQ(e.str(), at(11) + where + " must be a number or a string (\"0.5 * line_width + 1\"), not an array");
-  e = fails(kHead + "[[pass]]\nname = \"fill\"\nsource = \"edges\"\nedges = [\"silhouette\"]\nvertex = \"a.vert\"\n"
-            "fragment = \"a.frag\"\ndepth_slope = 1\n");
+  // The value written, and the message after "FILE:11: 'depth_slope' in [[pass]] 'fill'".
+  const std::pair<const char*, const char*> mistakes[] = {
+      {"\"0.5 * width\"", " names 'width', which is not a param of this style"},
+      {"\"b\"", " names 'b', which is not a float param"},
+      {"\"open + 1\"", " names 'open', which has no max: the offset must stay within [-1000, 1000] pixels"},
+      {"\"w * w\"", ": a term may name one param only (\"w * w\")"},
+      {"\"w 2\"", ": expected '+' or '-' at '2' in \"w 2\""},
+      {"\"1 + * w\"", ": expected a number or a float param at '* w' in \"1 + * w\""},
+      {"\"  \"", " is empty"},
+      {"\"100 * w\"", " can reach 1200 pixels; it must stay within [-1000, 1000]"},
+      {"[1]", " must be a number or a string (\"0.5 * line_width + 1\"), not an array"},
+  };
+  for (const auto& [value, message] : mistakes) {
+    const LoadError e = fails(kHead + params + kPass + "depth_slope = " + value + "\n");
+    EXPECT_EQ(e.str(), at(11) + where + message);
+  }
+  const LoadError e = fails(kHead + "[[pass]]\nname = \"fill\"\nsource = \"edges\"\nedges = [\"silhouette\"]\n"
+                            "vertex = \"a.vert\"\nfragment = \"a.frag\"\ndepth_slope = 1\n");
   EXPECT_EQ(e.str(), at(9) + where + " is only allowed with source = \"triangles\" (this pass has source = \"edges\")");
 }
 
