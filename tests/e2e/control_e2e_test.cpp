@@ -49,13 +49,6 @@
 #include "tests/e2e/process.h"
 #include "vk/restyler.h"
 
-#ifndef RESTYLE_BIN_DIR
-#error "RESTYLE_BIN_DIR must be defined (the build's bin directory)"
-#endif
-#ifndef RESTYLE_E2E_CHILD_ENV
-#define RESTYLE_E2E_CHILD_ENV ""
-#endif
-
 extern char** environ;
 
 namespace restyle::e2e {
@@ -66,8 +59,6 @@ using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
 constexpr double kTimeout = 30.0;  // hard limit for every child, seconds
-
-std::string cliPath() { return std::string(RESTYLE_BIN_DIR) + "/restyle"; }
 
 std::vector<std::string> splitLines(const std::string& text) {
   std::vector<std::string> out;
@@ -648,7 +639,7 @@ class ControlForkE2E : public ControlE2E {
 };
 
 TEST_F(ControlForkE2E, ForkedChildLeavesTheParentsSocketAlone) {
-  startProgram("toon", {std::string(RESTYLE_BIN_DIR) + "/app_fork_loop", tmp_.file("fork.ppm")});
+  startProgram("toon", {binPath("app_fork_loop"), tmp_.file("fork.ppm")});
   std::string log;
   ASSERT_TRUE(waitFor(
       [&] {

@@ -49,16 +49,8 @@
 #include "scene/stream.h"
 #include "tests/e2e/process.h"
 
-#ifndef RESTYLE_BIN_DIR
-#error "RESTYLE_BIN_DIR must be defined (the build's bin directory)"
-#endif
 #ifndef RESTYLE_LIB_DIR
 #error "RESTYLE_LIB_DIR must be defined (the build's lib directory)"
-#endif
-// The test environment (NAME=VALUE lines) every child gets, whatever ctest
-// managed to set (see CMakeLists.txt).
-#ifndef RESTYLE_E2E_CHILD_ENV
-#define RESTYLE_E2E_CHILD_ENV ""
 #endif
 
 namespace restyle::e2e {
@@ -73,7 +65,6 @@ using scene::StreamStats;
 
 constexpr double kTimeout = 30.0;  // hard limit for every child process, seconds
 
-std::string binPath(const std::string& name) { return std::string(RESTYLE_BIN_DIR) + "/" + name; }
 std::string layerPath() { return std::string(RESTYLE_LIB_DIR) + "/librestyle.so"; }
 // LD_PRELOAD for passthrough: the layer alone (after the ASan runtime in
 // sanitizer builds, which the top-level CMakeLists.txt names).
@@ -84,7 +75,6 @@ std::string preloadValue() {
   return layerPath();
 #endif
 }
-std::string cliPath() { return binPath("restyle"); }
 
 // ---------------------------------------------------------------- images
 

@@ -20,13 +20,6 @@
 
 #include "tests/e2e/process.h"
 
-#ifndef RESTYLE_BIN_DIR
-#error "RESTYLE_BIN_DIR must be defined (the build's bin directory)"
-#endif
-#ifndef RESTYLE_E2E_CHILD_ENV
-#define RESTYLE_E2E_CHILD_ENV ""
-#endif
-
 namespace restyle::e2e {
 namespace {
 
@@ -40,8 +33,6 @@ std::vector<EnvVar> faultTestEnvironment() {
   env.push_back({"RESTYLE_MAX_VERTICES", std::nullopt});
   return env;
 }
-
-std::string binPath(const std::string& name) { return std::string(RESTYLE_BIN_DIR) + "/" + name; }
 
 std::vector<std::string> linesContaining(const std::string& text, const std::string& what) {
   std::vector<std::string> out;

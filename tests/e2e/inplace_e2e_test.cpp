@@ -26,19 +26,10 @@
 #include "tests/vk/image_compare.h"
 #include "vk/restyler.h"
 
-#ifndef RESTYLE_BIN_DIR
-#error "RESTYLE_BIN_DIR must be defined (the build's bin directory)"
-#endif
-#ifndef RESTYLE_E2E_CHILD_ENV
-#define RESTYLE_E2E_CHILD_ENV ""
-#endif
-
 namespace restyle::e2e {
 namespace {
 
 constexpr double kTimeout = 30.0;  // hard limit for every child process, seconds
-
-std::string binPath(const std::string& name) { return std::string(RESTYLE_BIN_DIR) + "/" + name; }
 
 ::testing::AssertionResult loadPng(const std::string& path, vk::Pixels& px) {
   std::string error;

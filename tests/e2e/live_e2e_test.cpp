@@ -48,13 +48,6 @@
 #include <X11/Xlib.h>
 #include <X11/Xutil.h>
 
-#ifndef RESTYLE_BIN_DIR
-#error "RESTYLE_BIN_DIR must be defined (the build's bin directory)"
-#endif
-#ifndef RESTYLE_E2E_CHILD_ENV
-#define RESTYLE_E2E_CHILD_ENV ""
-#endif
-
 extern char** environ;
 
 namespace restyle::e2e {
@@ -65,9 +58,6 @@ using Clock = std::chrono::steady_clock;
 
 constexpr double kTimeout = 60.0;  // hard limit for a child that should end by itself, seconds
 constexpr double kPoll = 20.0;     // how long a screen condition may take to show up, seconds
-
-std::string binPath(const std::string& name) { return std::string(RESTYLE_BIN_DIR) + "/" + name; }
-std::string cliPath() { return binPath("restyle"); }
 
 std::string linesWith(const std::string& text, const std::string& word) {
   std::istringstream in(text);
@@ -117,6 +107,13 @@ std::string withoutReports(const std::string& out) {
 class FollowChildrenE2E : public ::testing::Test {
  protected:
   void SetUp() override {
+#if defined(__SANITIZE_ADDRESS__)
+    // ASan's runtime, preloaded ahead of the layer, intercepts posix_spawn
+    // itself and calls libc's directly, past the layer's hook, so the spawned
+    // child's environment is not cleaned (or followed) in sanitizer builds.
+    // The release build runs these tests.
+    GTEST_SKIP() << "posix_spawn is ASan's own interceptor in sanitizer builds";
+#endif
     ASSERT_TRUE(fileExists(cliPath())) << cliPath() << " is not built";
     ASSERT_TRUE(fileExists(binPath("app_spawn"))) << "app_spawn is not built";
     ASSERT_TRUE(fs::create_directory(tmp_.file("run")));
@@ -160,13 +157,6 @@ class FollowChildrenE2E : public ::testing::Test {
 };
 
 TEST_F(FollowChildrenE2E, WithoutTheFlagChildrenRunWithoutTheLayer) {
-#if defined(__SANITIZE_ADDRESS__)
-  // ASan's runtime, preloaded ahead of the layer, intercepts posix_spawn
-  // itself and calls libc's directly, past the layer's hook, so the spawned
-  // child's environment is not cleaned (or followed) in sanitizer builds.
-  // The release build runs this test.
-  GTEST_SKIP() << "posix_spawn is ASan's own interceptor in sanitizer builds";
-#endif
   const ProcResult native = runNative();
   ASSERT_TRUE(native.ok()) << native.describe() << "\n" << native.err;
   const ProcResult r = runSpawn(false);
@@ -210,13 +200,6 @@ TEST_F(FollowChildrenE2E, WithoutTheFlagChildrenRunWithoutTheLayer) {
 }
 
 TEST_F(FollowChildrenE2E, WithTheFlagEachExecdChildHasTheLayerItsSocketAndOutput) {
-#if defined(__SANITIZE_ADDRESS__)
-  // ASan's runtime, preloaded ahead of the layer, intercepts posix_spawn
-  // itself and calls libc's directly, past the layer's hook, so the spawned
-  // child's environment is not cleaned (or followed) in sanitizer builds.
-  // The release build runs this test.
-  GTEST_SKIP() << "posix_spawn is ASan's own interceptor in sanitizer builds";
-#endif
   const ProcResult native = runNative();
   ASSERT_TRUE(native.ok()) << native.describe() << "\n" << native.err;
   const ProcResult r = runSpawn(true);

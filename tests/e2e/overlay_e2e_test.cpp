@@ -47,13 +47,6 @@
 #include <X11/extensions/shape.h>
 #include <X11/keysym.h>
 
-#ifndef RESTYLE_BIN_DIR
-#error "RESTYLE_BIN_DIR must be defined (the build's bin directory)"
-#endif
-#ifndef RESTYLE_E2E_CHILD_ENV
-#define RESTYLE_E2E_CHILD_ENV ""
-#endif
-
 extern char** environ;
 
 namespace restyle::e2e {
@@ -64,9 +57,6 @@ using Clock = std::chrono::steady_clock;
 
 constexpr double kTimeout = 30.0;  // hard limit for a child that should end by itself, seconds
 constexpr double kPoll = 10.0;     // how long a screen condition may take to show up, seconds
-
-std::string binPath(const std::string& name) { return std::string(RESTYLE_BIN_DIR) + "/" + name; }
-std::string cliPath() { return binPath("restyle"); }
 
 std::string validationLines(const std::string& text) {
   std::istringstream in(text);

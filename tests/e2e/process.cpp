@@ -58,9 +58,15 @@ void closeFd(int& fd) {
 
 }  // namespace
 
+#ifndef RESTYLE_BIN_DIR
+#error "RESTYLE_BIN_DIR must be defined (the build's bin directory)"
+#endif
 #ifndef RESTYLE_E2E_CHILD_ENV
 #define RESTYLE_E2E_CHILD_ENV ""
 #endif
+
+std::string binPath(const std::string& name) { return std::string(RESTYLE_BIN_DIR) + "/" + name; }
+std::string cliPath() { return binPath("restyle"); }
 
 std::vector<EnvVar> testEnvironment() {
   std::vector<EnvVar> env;

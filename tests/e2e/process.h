@@ -45,6 +45,11 @@ bool fileExists(const std::string& path);
 // Reads a whole file; false (and out empty) when it cannot be read.
 bool readFile(const std::string& path, std::string& out);
 
+// The build's programs: bin/NAME of the build tree (RESTYLE_BIN_DIR), and
+// the restyle CLI.
+std::string binPath(const std::string& name);
+std::string cliPath();
+
 // The environment the build asks every child to get (RESTYLE_E2E_CHILD_ENV:
 // the test environment of tests/CMakeLists.txt), plus ASan options in
 // sanitizer builds.

@@ -26,20 +26,11 @@
 
 #include "tests/e2e/process.h"
 
-#ifndef RESTYLE_BIN_DIR
-#error "RESTYLE_BIN_DIR must be defined (the build's bin directory)"
-#endif
-#ifndef RESTYLE_E2E_CHILD_ENV
-#define RESTYLE_E2E_CHILD_ENV ""
-#endif
-
 namespace restyle::e2e {
 namespace {
 
 constexpr double kTimeout = 60.0;
 constexpr int kWarmup = 30;  // skip::kWarmupFrames
-
-std::string binPath(const std::string& name) { return std::string(RESTYLE_BIN_DIR) + "/" + name; }
 
 // "frame F hash ..." lines of app_skip_read, by frame.
 std::map<int, std::string> readsOf(const std::string& out) {

@@ -30,13 +30,6 @@
 #include "tests/vk/image_compare.h"
 #include "vk/restyler.h"
 
-#ifndef RESTYLE_BIN_DIR
-#error "RESTYLE_BIN_DIR must be defined (the build's bin directory)"
-#endif
-#ifndef RESTYLE_E2E_CHILD_ENV
-#define RESTYLE_E2E_CHILD_ENV ""
-#endif
-
 namespace restyle::e2e {
 namespace {
 
@@ -51,8 +44,6 @@ const std::vector<std::string> kStyles = {"passthrough", "wireframe",           
 
 // The whole test environment (see CMakeLists.txt: ctest may set only its
 // first entry), given to every child.
-std::string binPath(const std::string& name) { return std::string(RESTYLE_BIN_DIR) + "/" + name; }
-std::string cliPath() { return binPath("restyle"); }
 
 // Lines of the text that mention Vulkan validation (the context logs each
 // message as "restyle: validation: ..."; the layer counts them as "...

@@ -46,14 +46,8 @@
 #include <X11/extensions/XTest.h>
 #include <X11/keysym.h>
 
-#ifndef RESTYLE_BIN_DIR
-#error "RESTYLE_BIN_DIR must be defined (the build's bin directory)"
-#endif
-#ifndef RESTYLE_SOURCE_TREE
-#error "RESTYLE_SOURCE_TREE must be defined (the source tree)"
-#endif
-#ifndef RESTYLE_E2E_CHILD_ENV
-#define RESTYLE_E2E_CHILD_ENV ""
+#ifndef RESTYLE_SOURCE_DIR
+#error "RESTYLE_SOURCE_DIR must be defined (the source tree)"
 #endif
 
 extern char** environ;
@@ -69,8 +63,7 @@ constexpr double kStepTimeout = 30.0;  // seconds for any one awaited change
 // to check that something does NOT happen.
 constexpr auto kQuiet = std::chrono::milliseconds(1200);
 
-std::string binPath(const std::string& name) { return std::string(RESTYLE_BIN_DIR) + "/" + name; }
-std::string scene(const std::string& name) { return std::string(RESTYLE_SOURCE_TREE) + "/tests/golden/scenes/" + name; }
+std::string scene(const std::string& name) { return std::string(RESTYLE_SOURCE_DIR) + "/tests/golden/scenes/" + name; }
 
 std::string readText(const std::string& path) {
   std::string s;
