@@ -49,6 +49,30 @@ struct Slot {
   VkDescriptorSet set = VK_NULL_HANDLE;
 };
 
+// Begins rendering into `color` over a cleared depth attachment, with the
+// viewport and scissor on the whole target. GL's window y runs up, Vulkan's
+// down: one flip, here (for the image and the G-buffer alike).
+void beginRendering(Context& c, VkCommandBuffer cb, const VkRenderingAttachmentInfo& color, VkImageView depth,
+                    uint32_t width, uint32_t height) {
+  VkRenderingAttachmentInfo da{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+  da.imageView = depth;
+  da.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+  da.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  da.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  da.clearValue.depthStencil = {1.0f, 0};
+  VkRenderingInfo ri{VK_STRUCTURE_TYPE_RENDERING_INFO};
+  ri.renderArea = {{0, 0}, {width, height}};
+  ri.layerCount = 1;
+  ri.colorAttachmentCount = 1;
+  ri.pColorAttachments = &color;
+  ri.pDepthAttachment = &da;
+  c.cmdBeginRendering(cb, &ri);
+  const VkViewport viewport{0, float(height), float(width), -float(height), 0, 1};
+  const VkRect2D scissor{{0, 0}, {width, height}};
+  vkCmdSetViewport(cb, 0, 1, &viewport);
+  vkCmdSetScissor(cb, 0, 1, &scissor);
+}
+
 }  // namespace
 
 struct Renderer::Impl {
@@ -167,23 +191,7 @@ struct Renderer::Impl {
     ca.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
     ca.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
     ca.clearValue.color = {{0, 0, 0, 0}};
-    VkRenderingAttachmentInfo da{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
-    da.imageView = gbuffer_depth.view();
-    da.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
-    da.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-    da.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-    da.clearValue.depthStencil = {1.0f, 0};
-    VkRenderingInfo ri{VK_STRUCTURE_TYPE_RENDERING_INFO};
-    ri.renderArea = {{0, 0}, {width, height}};
-    ri.layerCount = 1;
-    ri.colorAttachmentCount = 1;
-    ri.pColorAttachments = &ca;
-    ri.pDepthAttachment = &da;
-    c.cmdBeginRendering(cb, &ri);
-    VkViewport viewport{0, float(height), float(width), -float(height), 0, 1};  // the same flip as the image
-    VkRect2D scissor{{0, 0}, {width, height}};
-    vkCmdSetViewport(cb, 0, 1, &viewport);
-    vkCmdSetScissor(cb, 0, 1, &scissor);
+    beginRendering(c, cb, ca, gbuffer_depth.view(), width, height);
     for (size_t p = 0; p < style->style.passes.size(); ++p)
       if (style->style.passes[p].target_gbuffer) draw_pass(p);
     c.cmdEndRendering(cb);
@@ -498,24 +506,7 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
     ca.resolveImageView = tg.color().view();
     ca.resolveImageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
   }
-  VkRenderingAttachmentInfo da{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
-  da.imageView = tg.depth().view();
-  da.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
-  da.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-  da.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-  da.clearValue.depthStencil = {1.0f, 0};
-  VkRenderingInfo ri{VK_STRUCTURE_TYPE_RENDERING_INFO};
-  ri.renderArea = {{0, 0}, {width, height}};
-  ri.layerCount = 1;
-  ri.colorAttachmentCount = 1;
-  ri.pColorAttachments = &ca;
-  ri.pDepthAttachment = &da;
-  m.c.cmdBeginRendering(cb, &ri);
-  // GL's window y runs up, Vulkan's down: one flip, here.
-  VkViewport viewport{0, float(height), float(width), -float(height), 0, 1};
-  VkRect2D scissor{{0, 0}, {width, height}};
-  vkCmdSetViewport(cb, 0, 1, &viewport);
-  vkCmdSetScissor(cb, 0, 1, &scissor);
+  beginRendering(m.c, cb, ca, tg.depth().view(), width, height);
   for (size_t p = 0; p < m.style->style.passes.size(); ++p)
     if (!m.style->style.passes[p].target_gbuffer) draw_pass(p);
   m.c.cmdEndRendering(cb);
