@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/stats.h"
 #include "scene/frame.h"
 #include "scene/rsf.h"
 #include "scene/stream.h"
@@ -48,12 +49,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using restyle::bench::median;
 
 std::string steps(uint32_t bits) {
   std::string s;

@@ -72,6 +72,7 @@
 #include <vector>
 
 #include "bench/plot.h"
+#include "bench/stats.h"
 #include "scene/stream.h"
 #include "tests/unit/frame_testing.h"
 #include "vk/restyler.h"
@@ -96,12 +97,7 @@ void failCheck(const std::string& what) {
   g_failed = true;
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using restyle::bench::median;
 
 std::string fmt(double v, const char* f = "%.2f") {
   if (!std::isfinite(v)) return "–";

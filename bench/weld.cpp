@@ -49,6 +49,7 @@
 #include <vector>
 
 #include "bench/plot.h"
+#include "bench/stats.h"
 #include "scene/frame.h"
 #include "scene/stream.h"
 #include "scene/weld.h"
@@ -62,12 +63,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using restyle::bench::median;
 
 // One object of a scene: an indexed mesh under its own modelview (a new
 // modelview makes a new object, so the cross-object weld in eye space runs).
