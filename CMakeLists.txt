@@ -32,16 +32,22 @@ target_compile_options(restyle_warnings INTERFACE -Wall -Wextra -Wno-unused-para
 
 set(RESTYLE_PRELOAD_PREFIX "")
 if(RESTYLE_SANITIZE)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # clang links its sanitizer runtime into executables only, so the
+    # sanitized librestyle.so would not link (--no-undefined) nor load into
+    # an unsanitized program. The fuzz preset sanitizes its fuzzers itself.
+    message(FATAL_ERROR "RESTYLE_SANITIZE needs GCC (the asan preset); the fuzz preset's "
+                        "fuzzers carry their own sanitizers (an older build-fuzz: remove it, "
+                        "or configure it with -DRESTYLE_SANITIZE=OFF)")
+  endif()
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
-  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    # A sanitized layer preloaded into a program needs the ASan runtime
-    # loaded before it: restyle and the tests preload it first.
-    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
-                    OUTPUT_VARIABLE RESTYLE_ASAN_RUNTIME OUTPUT_STRIP_TRAILING_WHITESPACE)
-    add_compile_definitions(RESTYLE_ASAN_RUNTIME="${RESTYLE_ASAN_RUNTIME}")
-    set(RESTYLE_PRELOAD_PREFIX "${RESTYLE_ASAN_RUNTIME}:")
-  endif()
+  # A sanitized layer preloaded into a program needs the ASan runtime
+  # loaded before it: restyle and the tests preload it first.
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                  OUTPUT_VARIABLE RESTYLE_ASAN_RUNTIME OUTPUT_STRIP_TRAILING_WHITESPACE)
+  add_compile_definitions(RESTYLE_ASAN_RUNTIME="${RESTYLE_ASAN_RUNTIME}")
+  set(RESTYLE_PRELOAD_PREFIX "${RESTYLE_ASAN_RUNTIME}:")
 endif()
 
 # ccache when installed (development machines; CI builds once from clean).

@@ -8,6 +8,7 @@
 #   ./x demo             run the bundled demo under the layer and draw it in every built-in style
 #   ./x bench [ARGS]     run the benchmarks and rewrite docs/performance.md (bench/run.sh ARGS: --only, --quick)
 #   ./x fuzz [SECONDS]   build the libFuzzer targets (clang) and fuzz each for SECONDS (60)
+#   ./x fuzz replay      build them and run each corpus once through its fuzzer (CI)
 set -euo pipefail
 cd "$(dirname "$0")"
 root=$(pwd)
@@ -36,16 +37,18 @@ dir_of() {
   esac
 }
 
+# build PRESET [TARGET...]: every target, or only those named.
 build() {
   local preset=${1:-release}
+  shift || true
   deps
   local dir; dir=$(dir_of "$preset")
   if [[ ! -f "$dir/CMakeCache.txt" ]]; then
     say "configuring ($preset)"
     cmake --preset "$preset" >/dev/null
   fi
-  say "building ($preset)"
-  if ! cmake --build "$dir" -j "$(nproc)" > "$dir/build.log" 2>&1; then
+  say "building ($preset${1:+: $*})"
+  if ! cmake --build "$dir" -j "$(nproc)" ${1:+--target "$@"} > "$dir/build.log" 2>&1; then
     grep -E -B2 -A6 'error|Error' "$dir/build.log" | head -80 >&2 || tail -60 "$dir/build.log" >&2
     say "build failed ($preset); full log: $dir/build.log"
     exit 1
@@ -78,18 +81,36 @@ case "$cmd" in
     exec bench/run.sh "$@"
     ;;
   fuzz)
-    seconds=${1:-60}
-    build fuzz
-    for target in build-fuzz/bin/*_fuzz; do
-      name=$(basename "$target")
+    # Each fuzzer X_fuzz is built from tests/fuzz/X_fuzz.cpp, its corpus is
+    # tests/fuzz/corpus/X; only the fuzzers are built, not the whole tree.
+    arg=${1:-60}
+    if [[ "$arg" != replay && ! "$arg" =~ ^[0-9]+$ ]]; then
+      echo "x: fuzz takes SECONDS or 'replay', not '$arg'" >&2
+      exit 2
+    fi
+    fuzzers=()
+    for src in tests/fuzz/*_fuzz.cpp; do fuzzers+=("$(basename "$src" .cpp)"); done
+    build fuzz "${fuzzers[@]}"
+    for name in "${fuzzers[@]}"; do
       corpus="tests/fuzz/corpus/${name%_fuzz}"
-      work=$(mktemp -d)
-      say "fuzzing $name for ${seconds}s (corpus $corpus, new inputs in $work)"
-      "$target" -max_total_time="$seconds" -print_final_stats=1 "$work" "$corpus"
+      if [[ "$arg" == replay ]]; then
+        # Every input once, as files: libFuzzer runs each and writes nothing.
+        inputs=("$corpus"/*)
+        say "replaying $corpus through $name (${#inputs[@]} inputs)"
+        build-fuzz/bin/"$name" "${inputs[@]}" > "build-fuzz/$name-replay.log" 2>&1 || {
+          tail -40 "build-fuzz/$name-replay.log" >&2
+          say "$name failed on its corpus; full log: build-fuzz/$name-replay.log"
+          exit 1
+        }
+      else
+        work=$(mktemp -d)
+        say "fuzzing $name for ${arg}s (corpus $corpus, new inputs in $work)"
+        build-fuzz/bin/"$name" -max_total_time="$arg" -print_final_stats=1 "$work" "$corpus"
+      fi
     done
     ;;
   help|-h|--help)
-    sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'
+    sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'
     ;;
   *)
     echo "x: unknown command '$cmd' (try ./x help)" >&2
