@@ -70,10 +70,12 @@ The layer (librestyle.so) can also be preloaded by hand; it reads:
   RESTYLE_EVERY=K            draw every K-th frame
   RESTYLE_DEVICE=NAME|INDEX  the Vulkan device (default lavapipe)
   RESTYLE_VALIDATE=1         Vulkan validation layers on
-  RESTYLE_FAULT=device|pipeline|render|slow
+  RESTYLE_FAULT=device|pipeline|render|slow|refuse-draws
                              (tests) make that step fail: the presenter logs one line
                              and the program's own image is passed through; slow:
-                             each styled frame takes 100 ms longer
+                             each styled frame takes 100 ms longer; refuse-draws: no
+                             draw is captured (each frame is empty, as one of a
+                             program drawn with GLSL programs today)
   RESTYLE_F12_FORMAT=rsf|glb|gltf|ply|obj
                              overlay: what F12 writes, a capture or a mesh (run --f12-format)
   RESTYLE_SKIP_APP_DRAWS=1   overlay, inplace: the program's own draws of what restyle
@@ -259,6 +261,10 @@ int runInfo(const std::string& path, const InfoOptions& o) {
                 count(f, kNeedCreases, f.creases).c_str());
     std::printf("  objects     %zu (%llu from the cache)\n", f.objects.size(),
                 static_cast<unsigned long long>(f.cache_hits));
+    if (s.not_captured.total())
+      std::printf("  not captured %s (%llu vertices)\n", describeNotCaptured(s.not_captured).c_str(),
+                  static_cast<unsigned long long>(s.not_captured.vertices));
+    if (const std::string why = emptyReason(s); !why.empty()) std::printf("  empty       %s\n", why.c_str());
   }
   return 0;
 }

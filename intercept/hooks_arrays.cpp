@@ -1,6 +1,7 @@
 // Client arrays and draws: gl*Pointer, client state, glDraw*, glMultiDraw*,
 // glInterleavedArrays, compiled vertex arrays.
 #include "intercept/convert.h"
+#include "intercept/glsl/capture.h"
 #include "intercept/hooks.h"
 #include "intercept/skip.h"
 
@@ -57,22 +58,37 @@ RESTYLE_VOID_HOOK(glPopClientAttrib, (void), (), ctx->popClientAttrib())
 RESTYLE_VOID_HOOK(glInterleavedArrays, (GLenum format, GLsizei stride, const void* p), (format, stride, p),
                   ctx->interleavedArrays(format, stride, p))
 
+namespace {
+namespace glsl = restyle::intercept::glsl;
+
+// A draw with a GLSL program current is captured after its vertex stage
+// (glsl/capture.h); the mirror records the others, and counts those it
+// cannot capture.
+void drawArrays(Context* c, GLenum mode, GLint first, GLsizei count) {
+  if (!(c->vertexStage().program && glsl::captureArrays(c, mode, first, count))) c->drawArrays(mode, first, count);
+}
+void drawElements(Context* c, GLenum mode, GLsizei count, GLenum type, const void* indices) {
+  if (!(c->vertexStage().program && glsl::captureElements(c, mode, count, type, indices, 0)))
+    c->drawElements(mode, count, type, indices);
+}
+}  // namespace
+
 RESTYLE_DRAW_HOOK(glDrawArrays, (GLenum mode, GLint first, GLsizei count), (mode, first, count),
-                  ctx->drawArrays(mode, first, count))
+                  drawArrays(ctx, mode, first, count))
 RESTYLE_DRAW_HOOK(glDrawElements, (GLenum mode, GLsizei count, GLenum type, const void* indices),
-                  (mode, count, type, indices), ctx->drawElements(mode, count, type, indices))
+                  (mode, count, type, indices), drawElements(ctx, mode, count, type, indices))
 RESTYLE_DRAW_HOOK(glDrawRangeElements,
                   (GLenum mode, GLuint start, GLuint end, GLsizei count, GLenum type, const void* indices),
                   (mode, start, end, count, type, indices),
-                  ctx->drawRangeElements(mode, start, end, count, type, indices))
+                  if (end >= start) drawElements(ctx, mode, count, type, indices))
 RESTYLE_DRAW_HOOK(glMultiDrawArrays, (GLenum mode, const GLint* first, const GLsizei* count, GLsizei drawcount),
                   (mode, first, count, drawcount),
-                  if (first && count) for (GLsizei i = 0; i < drawcount; ++i) ctx->drawArrays(mode, first[i], count[i]))
+                  if (first && count) for (GLsizei i = 0; i < drawcount; ++i) drawArrays(ctx, mode, first[i], count[i]))
 RESTYLE_DRAW_HOOK(glMultiDrawElements,
                   (GLenum mode, const GLsizei* count, GLenum type, const void* const* indices, GLsizei drawcount),
                   (mode, count, type, indices, drawcount),
                   if (count && indices) for (GLsizei i = 0; i < drawcount; ++i)
-                      ctx->drawElements(mode, count[i], type, indices[i]))
+                      drawElements(ctx, mode, count[i], type, indices[i]))
 
 // Compiled vertex arrays change no result: draws read the arrays as before.
 RESTYLE_VOID_HOOK(glLockArraysEXT, (GLint first, GLsizei count), (first, count), (void)ctx)

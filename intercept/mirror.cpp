@@ -31,7 +31,7 @@ enum : uint32_t {
   GL_LIGHTING = 0x0B50, GL_COLOR_MATERIAL = 0x0B57, GL_CULL_FACE = 0x0B44, GL_DEPTH_TEST = 0x0B71,
   GL_BLEND = 0x0BE2, GL_NORMALIZE = 0x0BA1, GL_RESCALE_NORMAL = 0x803A, GL_ALPHA_TEST = 0x0BC0,
   GL_FOG = 0x0B60, GL_POLYGON_OFFSET_FILL = 0x8037, GL_LINE_STIPPLE = 0x0B24, GL_LINE_SMOOTH = 0x0B20,
-  GL_TEXTURE_GEN_S = 0x0C60, GL_TEXTURE_GEN_Q = 0x0C63,
+  GL_TEXTURE_GEN_S = 0x0C60, GL_TEXTURE_GEN_Q = 0x0C63, GL_VERTEX_PROGRAM_ARB = 0x8620,
   GL_LIGHT0 = 0x4000,
   GL_TEXTURE_1D = 0x0DE0, GL_TEXTURE_2D = 0x0DE1, GL_TEXTURE_3D = 0x806F, GL_TEXTURE_CUBE_MAP = 0x8513,
   GL_TEXTURE0 = 0x84C0,
@@ -75,6 +75,7 @@ Context::Context(uint32_t number, std::shared_ptr<ShareGroup> share, Api api)
   // GL_LIGHT0 alone has a white diffuse and specular colour.
   state_.lights[0].diffuse = {1, 1, 1, 1};
   state_.lights[0].specular = {1, 1, 1, 1};
+  refuse_draws_ = config().present.fault == "refuse-draws";
 }
 
 void Context::initDrawable(int32_t x, int32_t y, int32_t w, int32_t h, bool single_buffered) {
@@ -509,6 +510,7 @@ void Context::enable(uint32_t cap, bool on) {
     case GL_POLYGON_OFFSET_FILL: flag(state_.enables, scene::kEnablePolygonOffsetFill); return;
     case GL_LINE_STIPPLE: flag(state_.enables, scene::kEnableLineStipple); return;
     case GL_LINE_SMOOTH: flag(state_.enables, scene::kEnableLineSmooth); return;
+    case GL_VERTEX_PROGRAM_ARB: arb_vertex_program_ = on; return;
     default: break;
   }
   if (cap >= GL_TEXTURE_GEN_S && cap <= GL_TEXTURE_GEN_Q) { flag(state_.enables, scene::kEnableTexGen); return; }
@@ -582,7 +584,8 @@ void Context::material(uint32_t face, uint32_t pname, const float* v) {
 
 void Context::pushAttrib(uint32_t mask) {
   if (attrib_stack_.size() >= kMaxAttribDepth) return;  // GL_STACK_OVERFLOW
-  attrib_stack_.push_back({mask, cur_, state_, viewport_, depth_range_, matrix_mode_, active_texture_, clear_color_});
+  attrib_stack_.push_back(
+      {mask, cur_, state_, viewport_, depth_range_, matrix_mode_, active_texture_, clear_color_, arb_vertex_program_});
 }
 
 void Context::popAttrib() {
@@ -602,6 +605,7 @@ void Context::popAttrib() {
     st.enables = o.enables;
     st.light_enables = o.light_enables;
     st.texture_enables = o.texture_enables;
+    arb_vertex_program_ = s.arb_vertex_program;
   }
   if (m & GL_LIGHTING_BIT) {
     st.lights = o.lights;
@@ -841,21 +845,62 @@ bool Context::reserveFrameVertices(uint64_t n) {
   return true;
 }
 
-void Context::emit(scene::Primitive prim, uint32_t attribs, const float* verts, uint32_t nverts, const uint32_t* idx,
-                   uint32_t nidx, scene::Source source) {
-  if (!recording() || !reserveFrameVertices(nverts)) return;
-  if (transform_dirty_ || stream_.transforms.empty()) {
-    scene::Transform t;
-    for (int i = 0; i < 16; ++i) {
-      t.modelview[i] = float(modelview_.back()[i]);
-      t.projection[i] = float(projection_.back()[i]);
-    }
-    t.viewport = viewport_;
-    t.depth_range = depth_range_;
+// The transform of the batch being emitted: the fixed-function matrices, or
+// a captured draw's.
+void Context::recordTransform() {
+  if (captured_transform_) {
+    const scene::Transform& t = *captured_transform_;
     if (stream_.transforms.empty() || !(stream_.transforms.back() == t)) stream_.transforms.push_back(t);
     transform_index_ = uint32_t(stream_.transforms.size() - 1);
-    transform_dirty_ = false;
+    transform_dirty_ = true;  // the next fixed-function batch records its own
+    return;
   }
+  if (!transform_dirty_ && !stream_.transforms.empty()) return;
+  scene::Transform t;
+  for (int i = 0; i < 16; ++i) {
+    t.modelview[i] = float(modelview_.back()[i]);
+    t.projection[i] = float(projection_.back()[i]);
+  }
+  t.viewport = viewport_;
+  t.depth_range = depth_range_;
+  if (stream_.transforms.empty() || !(stream_.transforms.back() == t)) stream_.transforms.push_back(t);
+  transform_index_ = uint32_t(stream_.transforms.size() - 1);
+  transform_dirty_ = false;
+}
+
+void Context::notCaptured(scene::NotCaptured why, uint32_t draws, uint64_t vertices) {
+  if (!recording()) return;
+  stream_.not_captured.draws[uint32_t(why)] += draws;
+  stream_.not_captured.vertices += vertices;
+}
+
+bool Context::stageReason(scene::NotCaptured& why) const {
+  if (refuse_draws_) why = scene::NotCaptured::Refused;
+  else if (vertex_stage_.program) why = scene::NotCaptured::ShaderProgram;
+  else if (vertex_stage_.pipeline) why = scene::NotCaptured::ProgramPipeline;
+  else if (arb_vertex_program_) why = scene::NotCaptured::ArbVertexProgram;
+  else return false;
+  return true;
+}
+
+bool Context::uncapturable(uint64_t vertices) {
+  scene::NotCaptured why;
+  if (!stageReason(why)) return false;
+  notCaptured(why, 1, vertices);
+  return true;
+}
+
+void Context::unrecordedDraws(uint32_t draws, uint64_t vertices) {
+  if (in_begin_ || (compiling_ && !compile_execute_)) return;
+  scene::NotCaptured why = scene::NotCaptured::DrawCommand;
+  stageReason(why);
+  notCaptured(why, draws, vertices);
+}
+
+void Context::emit(scene::Primitive prim, uint32_t attribs, const float* verts, uint32_t nverts, const uint32_t* idx,
+                   uint32_t nidx, scene::Source source) {
+  if (!recording() || (!captured_transform_ && uncapturable(nverts)) || !reserveFrameVertices(nverts)) return;
+  recordTransform();
   if (state_dirty_ || stream_.states.empty()) {
     if (state_.enables & scene::kEnableColorMaterial) {
       // Colour material: the tracked material components follow the current
@@ -901,7 +946,7 @@ void Context::emit(scene::Primitive prim, uint32_t attribs, const float* verts, 
 void Context::endFrame(scene::FrameEnd reason, bool always) {
   if (in_begin_) return;  // a swap or read inside glBegin/glEnd is an error
   const bool swap = reason == scene::FrameEnd::SwapBuffers;
-  const bool empty = stream_.batches.empty() && !frame_dropped_;
+  const bool empty = stream_.batches.empty() && stream_.not_captured.total() == 0 && !frame_dropped_;
   if (empty && swap && ended_by_read_) {
     // The program read the finished image (glReadPixels, ...) and then
     // swapped: that frame has already been handed on. A clear since the

@@ -154,6 +154,34 @@ class Context {
   void callLists(int32_t n, uint32_t type, const void* lists);
   bool compiling() const { return compiling_ != 0; }
 
+  // The vertex stage the context's draws run through when it is not the
+  // fixed-function one, as the program set it (intercept/glsl/): the
+  // current GLSL program and the bound program pipeline, from GL's own
+  // answers after the program's calls.
+  struct VertexStage {
+    uint32_t program = 0, pipeline = 0;
+    int8_t queryable = -1;  // whether GL_CURRENT_PROGRAM may be asked (-1: not known yet)
+  };
+  VertexStage& vertexStage() { return vertex_stage_; }
+  // Draws of a command the mirror does not follow (instanced, base vertex,
+  // indirect, ...): counted in the frame's Stream::not_captured with the
+  // vertices they ask for, under the vertex stage's reason when a shader
+  // stage is current. Nothing is counted for draws compiled into a list
+  // and not executed.
+  void unrecordedDraws(uint32_t draws, uint64_t vertices);
+  bool inBegin() const { return in_begin_; }
+  // A draw captured after its vertex stage (glsl/capture.h): positions
+  // (x y z 1, in the eye space of `projection`; the modelview is the
+  // identity) of the vertices lo .. lo + npositions - 1, and the draw's
+  // elements (vertex numbers in that range), decomposed by mode; with
+  // has_restart, elements equal to restart split the runs (primitive
+  // restart). Elements out of the range are an error: nothing is recorded.
+  void drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t count, uint32_t lo, const float* positions,
+                    uint32_t npositions, const std::array<float, 16>& projection, bool has_restart, uint32_t restart);
+  // The reason draws made now cannot be recorded (a shader stage, or
+  // RESTYLE_FAULT=refuse-draws), if there is one.
+  bool stageReason(scene::NotCaptured& why) const;
+
   // Ends the frame: hands the Stream to the sink (layer.cpp) and starts a
   // new one. Unless always, an empty frame is not handed on.
   void endFrame(scene::FrameEnd reason, bool always);
@@ -184,6 +212,13 @@ class Context {
 
   // Emits one batch into the Stream; verts is interleaved in
   // scene::layoutOf(attribs); indices relative to verts.
+  // Whether the vertices of a draw made now run through a stage the mirror
+  // cannot record (a shader stage, or RESTYLE_FAULT=refuse-draws); if so the
+  // draw is counted as not captured.
+  bool uncapturable(uint64_t vertices);
+  void recordTransform();
+  void notCaptured(scene::NotCaptured why, uint32_t draws, uint64_t vertices);
+
   void emit(scene::Primitive prim, uint32_t attribs, const float* verts, uint32_t nverts, const uint32_t* idx,
             uint32_t nidx, scene::Source source);
   scene::Source sourceOr(scene::Source s) const;
@@ -217,6 +252,10 @@ class Context {
   uint32_t active_texture_ = 0;
   std::array<float, 4> clear_color_{0, 0, 0, 0};  // glClearColor, clamped; GL's default
   ClientState client_;
+  VertexStage vertex_stage_;
+  bool arb_vertex_program_ = false;  // glEnable(GL_VERTEX_PROGRAM_ARB)
+  bool refuse_draws_ = false;        // RESTYLE_FAULT=refuse-draws
+  const scene::Transform* captured_transform_ = nullptr;  // drawCaptured's, while it emits
 
   struct AttribSnapshot {
     uint32_t mask;
@@ -226,6 +265,7 @@ class Context {
     std::array<float, 2> depth_range;
     uint32_t matrix_mode, active_texture;
     std::array<float, 4> clear_color;
+    bool arb_vertex_program;
   };
   std::vector<AttribSnapshot> attrib_stack_;
   struct ClientSnapshot {

@@ -220,7 +220,9 @@ void Context::drawIndexed(uint32_t mode, const std::vector<uint32_t>& elements) 
 }
 
 void Context::drawArrays(uint32_t mode, int32_t first, int32_t count) {
-  if (in_begin_ || !isPrimitiveMode(mode) || first < 0 || count <= 0 || !client_.vertex.enabled) return;
+  if (in_begin_ || !isPrimitiveMode(mode) || first < 0 || count <= 0) return;
+  if (!compiling_ && uncapturable(uint64_t(count))) return;
+  if (!client_.vertex.enabled) return;
   std::vector<uint32_t>& elements = scratch_draw_;
   elements.resize(size_t(count));
   for (int32_t i = 0; i < count; ++i) elements[i] = uint32_t(first) + uint32_t(i);
@@ -228,7 +230,9 @@ void Context::drawArrays(uint32_t mode, int32_t first, int32_t count) {
 }
 
 void Context::drawElements(uint32_t mode, int32_t count, uint32_t type, const void* indices) {
-  if (in_begin_ || !isPrimitiveMode(mode) || count <= 0 || !client_.vertex.enabled) return;
+  if (in_begin_ || !isPrimitiveMode(mode) || count <= 0) return;
+  if (!compiling_ && uncapturable(uint64_t(count))) return;
+  if (!client_.vertex.enabled) return;
   if (!readIndices(count, type, indices, scratch_draw_)) return;
   drawIndexed(mode, scratch_draw_);
 }

@@ -448,6 +448,21 @@ void idleOverlay(const FrameTarget& target, bool hide) noexcept try {
 } catch (...) {
 }
 
+void hideOverlay(const FrameTarget& target, bool now) noexcept try {
+  Overlay* o = nullptr;
+  {
+    std::lock_guard lock(g_create);
+    o = g_overlay;
+  }
+  if (!o || o->closed) return;
+  std::lock_guard lock(o->mutex);
+  pollEvents(*o);
+  auto it = o->windows.find(xcb_window_t(target.drawable));
+  if (now && it != o->windows.end()) setMapped(*o, *it->second, false);
+  xcb_flush(o->conn);
+} catch (...) {
+}
+
 void closeOverlay() noexcept try {
   Overlay* o = nullptr;
   {

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "intercept/control.h"
+#include "intercept/empty.h"
 #include "intercept/layer.h"
 #include "intercept/log.h"
 #include "intercept/skip.h"
@@ -65,6 +66,7 @@ struct Presenter {
   // Params set through restyle ctl, as applied (clamped): a reload of the
   // same style file keeps them (keepParams).
   std::vector<std::pair<std::string, std::array<float, 4>>> set_params;
+  EmptyFrames empty;  // frames with nothing to draw over the program (empty.h)
 };
 
 Presenter* g_presenter = nullptr;
@@ -283,6 +285,7 @@ void publishStatus(const Presenter& p, const PresentConfig& c, const nlohmann::j
                       {"frames", g_seen.load()},
                       {"replaced", g_replaced.load()},
                       {"shown", p.shown},
+                      {"empty", p.empty.count()},
                       {"fps", p.fps},
                       {"last_error", p.last_error}};
   s.update(skip::status());
@@ -381,18 +384,37 @@ uint64_t processFrame(const PresentConfig& c, const scene::Stream& stream, const
   }
   p.last_frame = now;
   p.seen++;
+  // Never blank (empty.h): a frame with nothing of the program's scene is
+  // not shown over the program. Headless writes it all the same, marked.
+  const std::string empty = p.empty.check(stream);
+  const bool hold = !empty.empty() && c.mode != PresentMode::Headless;
   // --skip-app-draws may go on only while our image is the one seen: in
   // inplace every frame must be styled, since it replaces the program's.
-  const bool showing = p.enabled && (c.mode != PresentMode::Inplace || c.every == 1);
+  const bool showing = p.enabled && !hold && (c.mode != PresentMode::Inplace || c.every == 1);
+  // Inplace: a frame whose draws were skipped is drawn styled all the same
+  // (the program's image lacks them); skipping stops from the next frame.
+  const bool skipped_here = c.mode == PresentMode::Inplace && skip::engaged();
   if (!on_worker) {
     skip::frameEnded(showing);
   } else {
     if (!showing && g_showing.load() && skip::engaged()) g_whole_from.store(kPending);
     g_showing.store(showing);
   }
-  if (!p.enabled || !draw) {
-    if (c.mode == PresentMode::Overlay) idleOverlay(target, !p.enabled && stream.frame >= g_whole_from.load());
-    publishStatus(p, c, nullptr);
+  if (!p.enabled || !draw || (hold && !skipped_here)) {
+    // The overlay hides from the first frame the program draws whole (its
+    // last styled image stays until then, over skipped draws).
+    const bool whole = stream.frame >= g_whole_from.load();
+    if (c.mode == PresentMode::Overlay && !p.enabled) idleOverlay(target, whole);
+    else if (c.mode == PresentMode::Overlay && hold) hideOverlay(target, whole);
+    else if (c.mode == PresentMode::Overlay) idleOverlay(target, false);
+    if (hold) {
+      static const scene::Frame kNothing;
+      nlohmann::json j = scene::frameJson(stream, kNothing, false);
+      j["shown"] = false;
+      publishStatus(p, c, &j);
+    } else {
+      publishStatus(p, c, nullptr);
+    }
     return p.shown;
   }
   g_whole_from.store(0);

@@ -93,6 +93,10 @@ bool showOverlay(const vk::Pixels& pixels, const FrameTarget& target, std::strin
 // The overlay between drawn frames: its keys are read; hide (restyle is
 // off): its windows are unmapped until showOverlay shows them again.
 void idleOverlay(const FrameTarget& target, bool hide) noexcept;
+// A frame with nothing to draw over the program (empty.h): the overlay's
+// window over target is unmapped (if now; else it keeps its last image) and
+// its keys are read, until showOverlay shows it again.
+void hideOverlay(const FrameTarget& target, bool now) noexcept;
 // The presenter gave up: the overlay's windows go, the program's own show.
 void closeOverlay() noexcept;
 

@@ -82,6 +82,8 @@ bool candidate(State*& out) {
   if (!c) return false;
   State* s = stateOf(c);
   if (!s || s->draw_fb != 0 || s->queries || s->feedback || !discardSupported(*s)) return false;
+  // Draws restyle does not capture are drawn by the program: restyle's image lacks them.
+  if (scene::NotCaptured why; c->stageReason(why)) return false;
   // The program's own discard (set directly, by glPopAttrib or inside a
   // list) is left alone: asked, not followed.
   auto is_enabled = RESTYLE_REAL(glIsEnabled);

@@ -11,7 +11,9 @@
 // framebuffer's pixels miss the skipped geometry.
 //
 // Candidates are the draws the mirror records (glDrawArrays, glDrawElements,
-// glDrawRangeElements, glMultiDraw*, glBegin/glEnd, glRect*, glCallList(s)),
+// glDrawRangeElements, glMultiDraw*, glBegin/glEnd, glRect*, glCallList(s))
+// with the fixed-function vertex stage (no GLSL program, program pipeline or
+// ARB vertex program: those draws are not captured, Stream::not_captured),
 // drawn into the default framebuffer (draw framebuffer 0), with no query
 // active (occlusion queries count samples), no transform feedback, render
 // mode GL_RENDER, not while a display list is compiled, and not when the

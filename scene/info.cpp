@@ -43,6 +43,16 @@ nlohmann::json frameJson(const Stream& s, const Frame& f, bool with_stream) {
                       {"distinct_transforms", st.distinct_transforms},
                       {"distinct_modelviews", st.distinct_modelviews},
                       {"distinct_states", st.distinct_states}};
+  nlohmann::json not_captured = nlohmann::json::object();
+  for (uint32_t r = 0; r < kNotCapturedCount; ++r)
+    if (s.not_captured.draws[r]) not_captured[notCapturedName(NotCaptured(r))] = s.not_captured.draws[r];
+  j["draws_not_captured"] = s.not_captured.total();
+  j["vertices_not_captured"] = s.not_captured.vertices;
+  j["not_captured"] = std::move(not_captured);
+  if (const std::string why = emptyReason(s); !why.empty()) {
+    j["empty"] = true;
+    j["empty_reason"] = why;
+  }
   if (!with_stream) return j;
   nlohmann::json batches = nlohmann::json::array();
   for (const auto& b : s.batches) {

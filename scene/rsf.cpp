@@ -20,13 +20,17 @@ constexpr char kMagic[8] = {'R', 'E', 'S', 'T', 'Y', 'L', 'E', '\x1a'};
 constexpr uint32_t kFrameTag = 0x4D415246;  // "FRAM"
 constexpr size_t kHeaderSize = 16;
 constexpr size_t kFrameHeaderSizeV1 = 60;  // tag, frame, context, end, five counts
-constexpr size_t kFrameHeaderSize = 80;    // version 2: and the clear colour and flag after end
+constexpr size_t kFrameHeaderSizeV2 = 80;  // version 2: and the clear colour and flag after end
+constexpr size_t kFrameHeaderSize = 108;   // version 3: and the draws not captured (5 counts, vertices) after them
 constexpr size_t kBatchSize = 52;          // as serializeStream writes a Batch
 static_assert(kFrameHeaderSizeV1 == 4 + 8 + 4 + 4 + 5 * 8);
-static_assert(kFrameHeaderSize == kFrameHeaderSizeV1 + 4 * 4 + 4);
-static_assert(kRsfOldestVersion == 1 && kRsfVersion == 2, "parseFrame and serializeStream know versions 1 and 2");
+static_assert(kFrameHeaderSizeV2 == kFrameHeaderSizeV1 + 4 * 4 + 4);
+static_assert(kFrameHeaderSize == kFrameHeaderSizeV2 + kNotCapturedCount * 4 + 8);
+static_assert(kRsfOldestVersion == 1 && kRsfVersion == 3, "parseFrame and serializeStream know versions 1 to 3");
 static_assert(kBatchSize == 1 + 1 + 6 + 3 * 4 + 2 * 8 + 4 * 4);
-size_t frameHeaderSize(uint32_t version) { return version >= 2 ? kFrameHeaderSize : kFrameHeaderSizeV1; }
+size_t frameHeaderSize(uint32_t version) {
+  return version >= 3 ? kFrameHeaderSize : version == 2 ? kFrameHeaderSizeV2 : kFrameHeaderSizeV1;
+}
 
 template <class T>
 void put(std::vector<uint8_t>& out, const T& v) {
@@ -72,7 +76,9 @@ bool parseFrame(Reader& r, uint32_t version, Stream& s, std::string& why) {
   std::array<float, 4> clear_color{0, 0, 0, 0};
   if (!r.get(tag) || tag != kFrameTag) { why = "missing frame tag"; return false; }
   if (!r.get(frame) || !r.get(context) || !r.get(end) ||
-      (version >= 2 && (!r.get(clear_color) || !r.get(cleared))) || !r.get(nb) || !r.get(nt) || !r.get(ns) ||
+      (version >= 2 && (!r.get(clear_color) || !r.get(cleared))) ||
+      (version >= 3 && (!r.get(s.not_captured.draws) || !r.get(s.not_captured.vertices))) || !r.get(nb) ||
+      !r.get(nt) || !r.get(ns) ||
       !r.get(nf) || !r.get(ni)) {
     why = "truncated frame header";
     return false;
@@ -117,6 +123,10 @@ void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t versio
   if (version >= 2) {
     put(out, s.clear_color);
     put(out, uint32_t(s.cleared ? 1 : 0));
+  }
+  if (version >= 3) {
+    put(out, s.not_captured.draws);
+    put(out, s.not_captured.vertices);
   }
   put(out, uint64_t(s.batches.size()));
   put(out, uint64_t(s.transforms.size()));

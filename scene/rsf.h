@@ -3,12 +3,15 @@
 // Layout (little-endian): an 8-byte magic "RESTYLE\x1a", a u32 format version
 // (kRsfVersion), a u32 frame count, then each frame: a u32 tag "FRAM", the
 // stream's frame number (u64), context (u32), end reason (u32), from version
-// 2 the clear colour (4 f32, RGBA) and the cleared flag (u32, 0 or 1), five
-// u64 counts (batches, transforms, states, floats, indices) and the arrays.
-// A version 1 frame header is 60 bytes, a version 2 one 80.
+// 2 the clear colour (4 f32, RGBA) and the cleared flag (u32, 0 or 1), from
+// version 3 the draws not captured (a u32 per NotCaptured reason, then the
+// u64 vertex count), five u64 counts (batches, transforms, states, floats,
+// indices) and the arrays. A version 1 frame header is 60 bytes, a version 2
+// one 80, a version 3 one 108.
 //
-// The writer writes version 2. The loader reads versions 1 and 2; a version 1
-// frame loads with clear_color zero and cleared false. Every count and offset
+// The writer writes version 3. The loader reads versions 1 to 3; a version 1
+// frame loads with clear_color zero and cleared false, a version 1 or 2 one
+// with no draws not captured. Every count and offset
 // is checked on load against the bytes that remain and against the stream's
 // own arrays (scene::validate), so a damaged or truncated file is refused
 // with a reason and never read out of bounds.
@@ -25,12 +28,12 @@ namespace restyle::scene {
 
 // The version the writer writes; the loader also reads the older ones, from
 // kRsfOldestVersion.
-constexpr uint32_t kRsfVersion = 2;
+constexpr uint32_t kRsfVersion = 3;
 constexpr uint32_t kRsfOldestVersion = 1;
 
 // Appends the serialized form of one stream to out, in the frame layout of
 // the given version (kRsfOldestVersion..kRsfVersion; version 1 leaves out the
-// clear colour). Only tests and the fuzzer write old versions.
+// clear colour, 1 and 2 the draws not captured). Only tests and the fuzzer write old versions.
 void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t version = kRsfVersion);
 
 // Parses a whole capture held in memory. On success fills frames and returns

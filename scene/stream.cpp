@@ -27,6 +27,7 @@ void Stream::clear() {
   end = FrameEnd::SwapBuffers;
   clear_color = {0, 0, 0, 0};
   cleared = false;
+  not_captured = Uncaptured{};
   batches.clear();
   transforms.clear();
   states.clear();
@@ -50,6 +51,56 @@ const char* frameEndName(FrameEnd e) {
     case FrameEnd::Exit: return "exit";
   }
   return "?";
+}
+
+const char* notCapturedName(NotCaptured r) {
+  switch (r) {
+    case NotCaptured::ShaderProgram: return "shader_program";
+    case NotCaptured::ProgramPipeline: return "program_pipeline";
+    case NotCaptured::ArbVertexProgram: return "arb_vertex_program";
+    case NotCaptured::DrawCommand: return "draw_command";
+    case NotCaptured::Refused: return "refused";
+  }
+  return "?";
+}
+
+const char* notCapturedDescription(NotCaptured r) {
+  switch (r) {
+    case NotCaptured::ShaderProgram: return "draws with GLSL programs";
+    case NotCaptured::ProgramPipeline: return "draws with program pipelines";
+    case NotCaptured::ArbVertexProgram: return "draws with ARB vertex programs";
+    case NotCaptured::DrawCommand: return "instanced, base-vertex or indirect draws";
+    case NotCaptured::Refused: return "draws refused by RESTYLE_FAULT=refuse-draws";
+  }
+  return "?";
+}
+
+uint32_t Uncaptured::total() const {
+  uint32_t n = 0;
+  for (uint32_t d : draws) n += d;
+  return n;
+}
+
+std::string describeNotCaptured(const Uncaptured& u) {
+  std::string text;
+  for (uint32_t r = 0; r < kNotCapturedCount; ++r) {
+    if (!u.draws[r]) continue;
+    if (!text.empty()) text += ", ";
+    text += std::to_string(u.draws[r]) + " " + notCapturedDescription(NotCaptured(r));
+  }
+  return text;
+}
+
+std::string emptyReason(const Stream& s) {
+  const uint64_t recorded = s.vertexCount();
+  if (recorded == 0 && s.not_captured.total() == 0) return "no geometry recorded";
+  if (s.not_captured.total() == 0) return "";
+  const std::string what = describeNotCaptured(s.not_captured) + " were not captured";
+  if (recorded == 0) return what;
+  if (s.not_captured.vertices > recorded)
+    return what + ": " + std::to_string(s.not_captured.vertices) + " vertices against " + std::to_string(recorded) +
+           " recorded";
+  return "";
 }
 
 const char* primitiveName(Primitive p) {

@@ -153,6 +153,28 @@ enum class FrameEnd : uint8_t {
 constexpr uint32_t kFrameEndCount = 6;
 const char* frameEndName(FrameEnd e);
 
+// Why a draw the program made is not in the Stream: the mirror records
+// fixed-function geometry, and counts the draws it cannot record so that a
+// frame with nothing of the program's scene is never shown over the program
+// (emptyReason below; the presenters act on it).
+enum class NotCaptured : uint8_t {
+  ShaderProgram = 0,     // a GLSL program object was current
+  ProgramPipeline = 1,   // a program pipeline object was bound
+  ArbVertexProgram = 2,  // GL_VERTEX_PROGRAM_ARB was enabled
+  DrawCommand = 3,       // a draw command the mirror does not record (instanced, base vertex, indirect, ...)
+  Refused = 4,           // refused on purpose (RESTYLE_FAULT=refuse-draws, for tests)
+};
+constexpr uint32_t kNotCapturedCount = 5;
+const char* notCapturedName(NotCaptured r);         // "shader_program", ...
+const char* notCapturedDescription(NotCaptured r);  // "draws with GLSL programs", ...
+
+struct Uncaptured {
+  std::array<uint32_t, kNotCapturedCount> draws{};  // by NotCaptured
+  uint64_t vertices = 0;  // the vertices (or indices) those draws asked for, instances not counted
+  uint32_t total() const;
+  bool operator==(const Uncaptured&) const = default;
+};
+
 struct Stream {
   uint64_t frame = 0;    // the frame's number in its process, from 0
   uint32_t context = 0;  // which GL context drew it, numbered from 1 in creation order
@@ -169,6 +191,7 @@ struct Stream {
   // validate() holds both to this: components in [0, 1], zero unless cleared.
   std::array<float, 4> clear_color{0, 0, 0, 0};
   bool cleared = false;
+  Uncaptured not_captured;  // the frame's draws that are not in its batches
   std::vector<Batch> batches;
   std::vector<Transform> transforms;
   std::vector<RenderState> states;
@@ -193,6 +216,16 @@ StreamStats statsOf(const Stream& s);
 
 const char* primitiveName(Primitive p);
 const char* sourceKindName(SourceKind k);
+
+// Why the frame holds nothing of the program's scene to draw in its place,
+// or "" when it does: no geometry at all, only draws that were not captured,
+// or more vertices in draws not captured than in the batches (a styled image
+// of the small part recorded would hide the rest of the program's). The
+// text names what was not captured: "412 draws with GLSL programs were not
+// captured".
+std::string emptyReason(const Stream& s);
+// "412 draws with GLSL programs, 3 draws with ..." ("" when none).
+std::string describeNotCaptured(const Uncaptured& u);
 
 // Checks that every offset, count, index and reference of the stream is in
 // range; returns an empty string when it is, else the first problem found.

@@ -79,7 +79,7 @@ restyle_e2e_test(restyle_fault_e2e_tests TIMEOUT 120 SOURCES fault_e2e_test.cpp 
 # glxgears (the screenshot in docs/: RESTYLE_SCREENSHOT=PATH).
 restyle_e2e_test(restyle_overlay_e2e_tests TIMEOUT 60 SOURCES overlay_e2e_test.cpp
   LIBS restyle_vk X11::X11 X11::Xtst X11::Xext
-  DEPENDS app_overlay app_immediate)
+  DEPENDS app_overlay app_immediate app_glsl)
 
 # `restyle ctl` and the layer's control socket, end to end: glxgears under
 # Xvfb with `restyle run --present headless`, driven by `restyle ctl` and by
@@ -107,3 +107,10 @@ restyle_e2e_test(restyle_live_e2e_tests TIMEOUT 120 SOURCES live_e2e_test.cpp
 restyle_e2e_test(restyle_skip_e2e_tests TIMEOUT 90 SOURCES skip_e2e_test.cpp
   LIBS nlohmann_json::nlohmann_json
   DEPENDS restyle-demo app_skip_read)
+
+# Never blank (empty_e2e_test.cpp): app_glsl's GLSL frames under headless
+# (images written, stats marked empty), inplace (the program's own pixels
+# and errors) and capture/info (the counts kept).
+restyle_e2e_test(restyle_empty_e2e_tests TIMEOUT 120 SOURCES empty_e2e_test.cpp
+  LIBS restyle_scene nlohmann_json::nlohmann_json
+  DEPENDS app_glsl)

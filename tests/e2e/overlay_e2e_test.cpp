@@ -235,6 +235,16 @@ class OverlayE2E : public ::testing::Test {
     if (children) XFree(children);
     return found;
   }
+  // The overlay windows that are viewable now.
+  static std::vector<Window> viewableOverlays() {
+    std::vector<Window> shown;
+    for (Window o : findWindows("restyle overlay")) {
+      Rect r;
+      bool viewable = false;
+      if (placeOf(o, r, viewable) && viewable) shown.push_back(o);
+    }
+    return shown;
+  }
   static Window findWindow(const std::string& name) {
     const std::vector<Window> w = findWindows(name);
     return w.empty() ? 0 : w[0];
@@ -478,6 +488,105 @@ TEST_F(OverlayE2E, F12WritesAMeshWhenAskedTo) {
   ASSERT_TRUE(c.wait(kTimeout));
   EXPECT_EQ(c.exitCode(), 0) << c.err();
   EXPECT_FALSE(fileExists(tmp_.file("restyle-capture-0.rsf")));
+  EXPECT_EQ(validationLines(c.err()), "") << "Vulkan validation messages";
+}
+
+// Never blank (intercept/empty.h): frames restyle has nothing to draw for
+// are not shown over the program.
+size_t occurrences(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST_F(OverlayE2E, AProgramNotCapturedIsSeenAsItDrawsAndTheOverlayComesBackWithGeometry) {
+  // app_glsl's gs mode: a GLSL program with a geometry stage, which restyle
+  // does not capture.
+  Child c;
+  ASSERT_TRUE(c.start({cliPath(), "run", "--present", "overlay", "--style", "toon", "--validate", "--",
+                       binPath("app_glsl"), tmp_.path(), "gs"},
+                      env(), tmp_.path()));
+  const Rect rect{50, 60, 300, 200};
+  Window app = 0;
+  ASSERT_TRUE(waitFor("app_glsl's window", [&](const Screen&, std::string&) { return (app = findWindow("app_glsl")) != 0; }))
+      << c.err();
+  // Frames go by: the line saying why comes once, and for two seconds after
+  // it the program's own image is the one on the screen, with no overlay.
+  ASSERT_TRUE(waitFor("the line saying why", [&](const Screen&, std::string& last) {
+    last = c.err();
+    return last.find("draws with GLSL programs were not captured") != std::string::npos;
+  })) << c.err();
+  const auto until = Clock::now() + std::chrono::seconds(2);
+  while (Clock::now() < until) {
+    Screen s;
+    ASSERT_TRUE(grab(s));
+    const Look l = lookAt(s, rect);
+    ASSERT_TRUE(programsOwn(l) && l.white < 0.01) << "the program's own image: " << l.str() << "\n" << c.err();
+    ASSERT_TRUE(viewableOverlays().empty()) << "an overlay window is shown over a frame with nothing to draw";
+  }
+  // The program draws its cube the fixed-function way: the overlay comes
+  // with the styled cube; back to the geometry shader: it goes again.
+  touch("to-ff");
+  ASSERT_TRUE(waitForOverlay(app, rect, toon)) << c.err();
+  touch("to-glsl");
+  ASSERT_TRUE(waitFor("the overlay hidden again", [&](const Screen& s, std::string& last) {
+    const Look l = lookAt(s, rect);
+    last = std::to_string(viewableOverlays().size()) + " overlays shown, screen " + l.str();
+    return viewableOverlays().empty() && programsOwn(l);
+  })) << c.err();
+  touch("quit");
+  ASSERT_TRUE(c.wait(kTimeout));
+  EXPECT_EQ(c.exitCode(), 0) << c.err();
+  const std::string err = c.err();
+  EXPECT_EQ(occurrences(err, "restyle: frame "), 1u) << "one line for the one reason\n" << err;
+  EXPECT_NE(err.find(" 1 draws with GLSL programs were not captured; nothing of the frame is drawn over the program"),
+            std::string::npos)
+      << err;
+  EXPECT_EQ(err.find("passing the program's rendering through"), std::string::npos) << err;
+  EXPECT_EQ(validationLines(err), "") << "Vulkan validation messages";
+}
+
+TEST_F(OverlayE2E, DrawsRefusedByTheFaultLeaveTheProgramVisible) {
+  std::vector<EnvVar> e = env();
+  e.push_back({"RESTYLE_FAULT", "refuse-draws"});
+  Child c;
+  ASSERT_TRUE(c.start({cliPath(), "run", "--present", "overlay", "--style", "toon", "--skip-app-draws", "--",
+                       binPath("app_overlay"), tmp_.path()},
+                      e, tmp_.path()));
+  const Rect rect{50, 60, 300, 200};
+  ASSERT_TRUE(waitFor("the line saying why", [&](const Screen&, std::string& last) {
+    last = c.err();
+    return last.find("draws refused by RESTYLE_FAULT=refuse-draws were not captured") != std::string::npos;
+  })) << c.err();
+  // Past --skip-app-draws' warm-up: nothing is skipped, nothing covers the program.
+  const auto until = Clock::now() + std::chrono::seconds(2);
+  while (Clock::now() < until) {
+    Screen s;
+    ASSERT_TRUE(grab(s));
+    const Look l = lookAt(s, rect);
+    ASSERT_TRUE(programsOwn(l)) << "the program's own image: " << l.str() << "\n" << c.err();
+    ASSERT_TRUE(viewableOverlays().empty()) << "an overlay window is shown";
+  }
+  touch("quit");
+  ASSERT_TRUE(c.wait(kTimeout));
+  EXPECT_EQ(c.exitCode(), 0) << c.err();
+  EXPECT_EQ(occurrences(c.err(), "restyle: frame "), 1u) << c.err();
+}
+
+TEST_F(OverlayE2E, AGlslProgramIsStyledOverItsWindow) {
+  Child c;
+  ASSERT_TRUE(c.start({cliPath(), "run", "--present", "overlay", "--style", "toon", "--validate", "--",
+                       binPath("app_glsl"), tmp_.path(), "glsl"},
+                      env(), tmp_.path()));
+  const Rect rect{50, 60, 300, 200};
+  Window app = 0;
+  ASSERT_TRUE(waitFor("app_glsl's window", [&](const Screen&, std::string&) { return (app = findWindow("app_glsl")) != 0; }))
+      << c.err();
+  ASSERT_TRUE(waitForOverlay(app, rect, toon)) << c.err();
+  touch("quit");
+  ASSERT_TRUE(c.wait(kTimeout));
+  EXPECT_EQ(c.exitCode(), 0) << c.err();
+  EXPECT_EQ(c.err().find("not captured"), std::string::npos) << c.err();
   EXPECT_EQ(validationLines(c.err()), "") << "Vulkan validation messages";
 }
 

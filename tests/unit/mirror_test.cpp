@@ -464,6 +464,68 @@ TEST_F(MirrorTest, FramesOverTheCapAreDropped) {
   EXPECT_EQ(s.batches.size(), 1u);
 }
 
+// --- draws through a shader stage: counted, not recorded -------------------
+
+TEST_F(MirrorTest, DrawsWithAProgramAreCountedNotRecorded) {
+  const float vs[] = {0, 0, 1, 0, 0, 1, 1, 1};
+  ctx->setArray(ctx->client().vertex, 2, ri::kGlFloat, 0, vs, false);
+  ctx->enableClientState(kVertexArray, true);
+  triangle();                           // fixed-function: recorded
+  ctx->vertexStage().program = 7;       // glUseProgram(7)
+  ctx->drawArrays(kTriangles, 0, 3);    // through the program: counted
+  const uint32_t idx[] = {0, 1, 2, 1, 3, 2};
+  ctx->drawElements(kTriangles, 6, ri::kGlUnsignedInt, idx);
+  triangle();                           // immediate mode through the program too
+  ctx->unrecordedDraws(2, 40);          // e.g. glMultiDrawElementsBaseVertex
+  ctx->vertexStage().program = 0;
+  ctx->vertexStage().pipeline = 3;      // a program pipeline
+  ctx->drawArrays(kTriangles, 0, 3);
+  ctx->vertexStage().pipeline = 0;
+  ctx->unrecordedDraws(1, 4);           // an instanced draw with the fixed-function stage
+  const rs::Stream& s = frame();
+  ASSERT_EQ(s.batches.size(), 1u);
+  EXPECT_EQ(s.batches[0].vertex_count, 3u);
+  EXPECT_EQ(s.not_captured.draws[uint32_t(rs::NotCaptured::ShaderProgram)], 5u);
+  EXPECT_EQ(s.not_captured.draws[uint32_t(rs::NotCaptured::ProgramPipeline)], 1u);
+  EXPECT_EQ(s.not_captured.draws[uint32_t(rs::NotCaptured::DrawCommand)], 1u);
+  EXPECT_EQ(s.not_captured.vertices, 3u + 6u + 3u + 40u + 3u + 4u);
+  EXPECT_EQ(rs::emptyReason(s),
+            "5 draws with GLSL programs, 1 draws with program pipelines, 1 instanced, base-vertex or indirect draws "
+            "were not captured: 59 vertices against 3 recorded");
+  // The next frame starts with no count.
+  triangle();
+  EXPECT_EQ(frame().not_captured.total(), 0u);
+}
+
+TEST_F(MirrorTest, AFrameOfUncapturedDrawsIsHandedOnAndEmpty) {
+  ctx->vertexStage().program = 1;
+  triangle();
+  ctx->endFrame(rs::FrameEnd::ReadPixels, false);  // not "always": handed on all the same
+  ASSERT_EQ(ri::fakeFrames().size(), 1u);
+  EXPECT_EQ(rs::emptyReason(ri::fakeFrames().back()), "1 draws with GLSL programs were not captured");
+  ctx->endFrame(rs::FrameEnd::Finish, true);  // nothing since: no geometry at all
+  EXPECT_EQ(rs::emptyReason(ri::fakeFrames().back()), "no geometry recorded");
+}
+
+TEST_F(MirrorTest, ArbVertexProgramFollowsEnablesListsAndAttribStacks) {
+  constexpr uint32_t kVertexProgramArb = 0x8620;
+  ctx->call(Op::Enable, {kVertexProgramArb});
+  triangle();
+  ctx->call(Op::PushAttrib, {kEnableBit});
+  ctx->call(Op::Disable, {kVertexProgramArb});
+  triangle();  // recorded
+  ctx->call(Op::PopAttrib, {});
+  triangle();  // the program again
+  // Compiled (GL_COMPILE) draws count only when the list runs.
+  ctx->newList(5, kCompile);
+  triangle();
+  ctx->endList();
+  ctx->call(Op::CallList, {5});
+  const rs::Stream& s = frame();
+  EXPECT_EQ(s.vertexCount(), 3u);
+  EXPECT_EQ(s.not_captured.draws[uint32_t(rs::NotCaptured::ArbVertexProgram)], 3u);
+}
+
 // --- the clear colour -----------------------------------------------------
 
 namespace {

@@ -51,19 +51,21 @@ namespace fs = std::filesystem;
 
 // Sizes of the pieces of the file, as rsf.h describes the layout.
 constexpr size_t kFileHeader = 16;    // magic, version, frame count
-constexpr size_t kFrameHeader = 80;   // tag, frame, context, end, clear colour (4 f32), cleared, 5 counts
+constexpr size_t kFrameHeader = 108;  // tag, frame, context, end, clear colour (4 f32), cleared, not captured, 5 counts
+constexpr size_t kFrameHeaderV2 = 80; // tag, frame, context, end, clear colour (4 f32), cleared, 5 counts
 constexpr size_t kFrameHeaderV1 = 60; // tag, frame, context, end, 5 counts
 constexpr size_t kBatchBytes = 52;    // prim, kind, pad[6], 3 u32, 2 u64, 4 u32
 constexpr size_t kTransformBytes = sizeof(Transform);
 constexpr size_t kStateBytes = sizeof(RenderState);
 // Offsets inside a frame header.
 constexpr size_t kFEnd = 16, kFClearColor = 20, kFCleared = 36;
-constexpr size_t kFCounts = 40, kFCountsV1 = 20;  // batches, transforms, states, floats, indices (u64 each)
+constexpr size_t kFNotCaptured = 40;  // 5 u32 draws by reason, u64 vertices
+constexpr size_t kFCounts = 68, kFCountsV2 = 40, kFCountsV1 = 20;  // batches, transforms, states, floats, indices (u64 each)
 
-static_assert(kRsfVersion == 2, "these tests describe version 2 as the one written");
+static_assert(kRsfVersion == 3, "these tests describe version 3 as the one written");
 
 size_t frameBytes(const Stream& s, uint32_t version = kRsfVersion) {
-  return (version >= 2 ? kFrameHeader : kFrameHeaderV1) + kBatchBytes * s.batches.size() +
+  return (version >= 3 ? kFrameHeader : version == 2 ? kFrameHeaderV2 : kFrameHeaderV1) + kBatchBytes * s.batches.size() +
          kTransformBytes * s.transforms.size() + kStateBytes * s.states.size() + 4 * s.data.size() +
          4 * s.indices.size();
 }
@@ -130,6 +132,8 @@ Stream sampleStream() {
   s.end = FrameEnd::ReadPixels;
   s.clear_color = {0.86f, 0.89f, 0.93f, 1.0f};  // the demo's background
   s.cleared = true;
+  s.not_captured.draws = {412, 0, 3, 7, 0};
+  s.not_captured.vertices = 123456;
   s.transforms = {transform0(), transform1()};
   s.states = {RenderState{}, state1()};
 
@@ -232,6 +236,22 @@ std::vector<uint8_t> asVersion1(const std::vector<uint8_t>& v2, const std::vecto
   return out;
 }
 
+// A version 2 file made by hand from a version 3 one: the version field set
+// to 2 and each frame header's draws not captured (28 bytes) cut out.
+std::vector<uint8_t> asVersion2(const std::vector<uint8_t>& v3, const std::vector<Stream>& frames) {
+  std::vector<uint8_t> out(v3.begin(), v3.begin() + kFileHeader);
+  const uint32_t two = 2;
+  std::memcpy(out.data() + 8, &two, 4);
+  size_t at = kFileHeader;
+  for (const Stream& s : frames) {
+    out.insert(out.end(), v3.begin() + at, v3.begin() + at + kFNotCaptured);
+    out.insert(out.end(), v3.begin() + at + kFCounts, v3.begin() + at + frameBytes(s));
+    at += frameBytes(s);
+  }
+  EXPECT_EQ(at, v3.size());
+  return out;
+}
+
 template <class T>
 void poke(std::vector<uint8_t>& bytes, size_t at, T v) {
   ASSERT_LE(at + sizeof v, bytes.size());
@@ -274,6 +294,7 @@ void expectSameStream(const Stream& want, const Stream& got) {
   EXPECT_EQ(got.context, want.context);
   EXPECT_EQ(got.end, want.end);
   EXPECT_EQ(got.cleared, want.cleared);
+  EXPECT_EQ(got.not_captured, want.not_captured);
   expectSameBits({want.clear_color.begin(), want.clear_color.end()}, {got.clear_color.begin(), got.clear_color.end()});
   ASSERT_EQ(got.batches.size(), want.batches.size());
   for (size_t i = 0; i < want.batches.size(); ++i) {
@@ -376,6 +397,10 @@ TEST_F(RsfFile, FileLayout) {
   EXPECT_EQ(peek<float>(bytes, kFrame0 + kFClearColor + 8), 0.93f);
   EXPECT_EQ(peek<float>(bytes, kFrame0 + kFClearColor + 12), 1.0f);
   EXPECT_EQ(peek<uint32_t>(bytes, kFrame0 + kFCleared), 1u);
+  EXPECT_EQ(peek<uint32_t>(bytes, kFrame0 + kFNotCaptured), 412u);     // draws with GLSL programs
+  EXPECT_EQ(peek<uint32_t>(bytes, kFrame0 + kFNotCaptured + 8), 3u);   // ARB vertex programs
+  EXPECT_EQ(peek<uint32_t>(bytes, kFrame0 + kFNotCaptured + 12), 7u);  // draw commands
+  EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + kFNotCaptured + 20), 123456u);
   EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + kFCounts), 3u);        // batches
   EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + kFCounts + 8), 2u);    // transforms
   EXPECT_EQ(peek<uint64_t>(bytes, kFrame0 + kFCounts + 16), 2u);   // states
@@ -536,9 +561,9 @@ TEST(RsfRefuse, BadMagic) {
 
 TEST(RsfRefuse, WrongVersion) {
   std::vector<uint8_t> bytes = captureBytes(sampleFrames());
-  for (uint32_t v : {0u, 3u, 0x01000000u, 0xffffffffu}) {
+  for (uint32_t v : {0u, 4u, 0x01000000u, 0xffffffffu}) {
     poke(bytes, 8, v);
-    EXPECT_EQ(refusal(bytes), "unsupported capture version " + std::to_string(v) + " (this restyle reads 1 to 2)");
+    EXPECT_EQ(refusal(bytes), "unsupported capture version " + std::to_string(v) + " (this restyle reads 1 to 3)");
   }
 }
 
@@ -753,6 +778,33 @@ TEST(RsfRefuse, BadClearColorOrFlag) {
 }
 
 // ---------------------------------------------------------------------------
+// Version 2 files: no draws not captured in the frame header.
+
+TEST(RsfVersion2, LoadsWithNoDrawsNotCaptured) {
+  const std::vector<Stream> frames = sampleFrames();
+  const std::vector<uint8_t> v2 = asVersion2(captureBytes(frames), frames);
+  ASSERT_EQ(v2.size(), kFileHeader + frameBytes(frames[0], 2) + frameBytes(frames[1], 2));
+  EXPECT_EQ(peek<uint64_t>(v2, kFrame0 + kFCountsV2), 3u);  // batches right after the cleared flag
+  std::vector<Stream> got;
+  std::string error;
+  ASSERT_TRUE(parseCapture(v2.data(), v2.size(), got, error)) << error;
+  ASSERT_EQ(got.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    SCOPED_TRACE("frame " + std::to_string(i));
+    Stream want = frames[i];
+    want.not_captured = {};
+    expectSameStream(want, got[i]);
+  }
+  // The writer's version 2 mode gives the same bytes (dropping the counts).
+  EXPECT_EQ(captureBytes(frames, 2), v2);
+  for (size_t n = 0; n < v2.size(); ++n) {
+    SCOPED_TRACE("prefix of " + std::to_string(n) + " bytes");
+    refusal(std::vector<uint8_t>(v2.begin(), v2.begin() + n));
+    if (::testing::Test::HasFailure()) break;
+  }
+}
+
+// ---------------------------------------------------------------------------
 // Version 1 files: no clear colour in the frame header.
 
 TEST(RsfVersion1, LoadsWithNoClearColor) {
@@ -770,6 +822,7 @@ TEST(RsfVersion1, LoadsWithNoClearColor) {
     Stream want = frames[i];
     want.clear_color = {0, 0, 0, 0};
     want.cleared = false;
+    want.not_captured = {};
     expectSameStream(want, got[i]);
     EXPECT_EQ(validate(got[i]), "");
   }
@@ -789,7 +842,7 @@ TEST_F(RsfFile, Version1FileLoadsFromDisk) {
   EXPECT_EQ(loaded[0].clear_color, (std::array<float, 4>{0, 0, 0, 0}));
   EXPECT_EQ(loaded[0].batches.size(), 3u);
   EXPECT_EQ(loaded[1].frame, frames[1].frame);
-  // Saved again, it is a version 2 file with the same frames.
+  // Saved again, it is a version 3 file with the same frames.
   ASSERT_TRUE(saveCapture(path("new.rsf"), loaded, error)) << error;
   EXPECT_EQ(peek<uint32_t>(readAll(path("new.rsf")), 8), kRsfVersion);
   std::vector<Stream> again;

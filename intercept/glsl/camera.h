@@ -1,0 +1,52 @@
+// Eye space for geometry captured after a vertex shader (capture.h): the
+// clip-space positions GL computed, and the projection that takes eye space
+// there. No GL calls: plain arithmetic, tested on its own.
+//
+// The projection is looked for among the program's mat4 uniforms (a
+// perspective matrix has m[3] = m[7] = 0, m[11] = -1 and m[15] = 0 in GL's
+// column-major order; an orthographic one m[3] = m[7] = m[11] = 0 and
+// m[15] = 1) and is taken only when it explains the captured positions:
+// every sampled clip position, taken back through its inverse, must land at
+// an eye-space point with w = 1, as clip = P * (modelview * vertex) gives
+// for any affine modelview. Where none does (a program that uploads only
+// the product of its matrices), near and far come from the linear relation
+// of clip z and w (z_clip = -A w_clip + B for a perspective projection), and
+// the field of view is assumed: the screen positions stay exact (P * eye is
+// the captured clip position), only angles in eye space depend on the
+// assumption.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace restyle::intercept::glsl {
+
+using Mat4 = std::array<float, 16>;  // column-major, as GL
+
+enum class CameraWay : uint8_t {
+  Uniform = 0,  // one of the program's mat4 uniforms
+  Fit = 1,      // near/far fitted, the field of view assumed
+  Clip = 2,     // neither: eye space is clip space (identity projection)
+};
+const char* cameraWayName(CameraWay w);  // "uniform", "fit", "clip"
+
+struct Camera {
+  Mat4 projection{};
+  CameraWay way = CameraWay::Clip;
+};
+
+// Chooses the projection for n clip positions (x y z w each, 4 floats apart
+// by stride floats) among candidates, else fits one for the viewport's
+// aspect (width / height) and fov_degrees (vertical).
+Camera findCamera(const std::vector<Mat4>& candidates, const float* clip, uint32_t n, uint32_t stride, float aspect,
+                  float fov_degrees);
+
+// Whether p explains the clip positions (the test findCamera applies).
+bool explains(const Mat4& p, const float* clip, uint32_t n, uint32_t stride);
+
+// eye = P^-1 * clip for each position, written as x y z 1 (4 floats apart
+// by stride floats, in place). False (nothing written) when P is singular.
+bool toEye(const Mat4& p, float* clip, uint32_t n, uint32_t stride);
+
+}  // namespace restyle::intercept::glsl

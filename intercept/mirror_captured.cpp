@@ -1,0 +1,38 @@
+// Draws captured after their vertex stage (intercept/glsl/capture.h), handed
+// to the mirror as eye-space positions with the program's own elements.
+#include "intercept/assemble.h"
+#include "intercept/mirror.h"
+
+namespace restyle::intercept {
+
+void Context::drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t count, uint32_t lo,
+                           const float* positions, uint32_t npositions, const std::array<float, 16>& projection,
+                           bool has_restart, uint32_t restart) {
+  if (!isPrimitiveMode(mode) || npositions == 0) return;
+  for (uint32_t i = 0; i < count; ++i)
+    if ((!has_restart || elements[i] != restart) && (elements[i] < lo || elements[i] - lo >= npositions)) return;
+  // Each run between restarts decomposes on its own, into local indices.
+  std::vector<uint32_t>& out = scratch_indices_;
+  std::vector<uint32_t>& run = scratch_remap_;
+  out.clear();
+  for (uint32_t start = 0; start < count;) {
+    uint32_t end = start;
+    while (end < count && !(has_restart && elements[end] == restart)) ++end;
+    run.clear();
+    const uint32_t n = decompose(mode, end - start, run);
+    for (uint32_t k = 0; k < n; ++k) out.push_back(elements[start + run[k]] - lo);
+    start = end + 1;
+  }
+  if (out.empty()) return;
+  scene::Transform t;
+  for (int i = 0; i < 16; ++i) t.modelview[i] = (i % 5 == 0) ? 1.0f : 0.0f;
+  t.projection = projection;
+  t.viewport = viewport_;
+  t.depth_range = depth_range_;
+  captured_transform_ = &t;
+  emit(primitiveOf(mode), 0, positions, npositions, out.data(), uint32_t(out.size()),
+       {scene::SourceKind::ClientArray, 0, 0});
+  captured_transform_ = nullptr;
+}
+
+}  // namespace restyle::intercept

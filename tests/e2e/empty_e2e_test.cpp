@@ -1,0 +1,262 @@
+// End-to-end tests of GLSL programs under the layer, with app_glsl under a
+// private Xvfb (the overlay's cases are in overlay_e2e_test.cpp):
+//   - a draw through a GLSL program is captured after its vertex stage
+//     (intercept/glsl/capture.h): the captured positions, through the
+//     projection restyle found, are the program's clip positions as a CPU
+//     reference computes them; a GLSL and a fixed-function draw in one frame
+//     are both styled;
+//   - never blank (intercept/empty.h), with a program restyle does not
+//     capture (a geometry shader): headless still writes every image, and
+//     each stats line says "empty": true with the reason and counts the
+//     draws not captured; inplace leaves the program's image as it drew it: the pixels it reads
+//     from its front buffer after the swap and its glGetError are the same
+//     as without the layer, where a
+//     fixed-function frame's pixels are the style's;
+//   - `restyle capture` keeps the counts in the .rsf (version 3), and
+//     `restyle info` reports them.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "scene/rsf.h"
+#include "tests/e2e/process.h"
+
+namespace restyle::e2e {
+namespace {
+
+constexpr double kTimeout = 60.0;
+
+std::vector<nlohmann::json> statsLines(const std::string& path) {
+  std::vector<nlohmann::json> lines;
+  std::string text;
+  if (!readFile(path, text)) return lines;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line))
+    if (!line.empty()) lines.push_back(nlohmann::json::parse(line, nullptr, false));
+  return lines;
+}
+
+size_t occurrences(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+// "frame K hash H" of app_glsl.
+std::string hashLine(const std::string& out) {
+  std::istringstream in(out);
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("frame ", 0) == 0) return line;
+  return "";
+}
+
+class EmptyE2E : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { x_.start(); }
+  static void TearDownTestSuite() { x_.stop(); }
+  void SetUp() override {
+    if (!x_.skip.empty()) GTEST_SKIP() << x_.skip;
+    ASSERT_TRUE(x_.failure.empty()) << x_.failure;
+    ASSERT_FALSE(tmp_.path().empty());
+  }
+  void TearDown() override {
+    if (HasFailure()) tmp_.keep();
+  }
+  std::vector<EnvVar> env() const {
+    std::vector<EnvVar> e = testEnvironment();
+    e.push_back({"DISPLAY", x_.display()});
+    return e;
+  }
+  std::vector<std::string> app(const std::string& mode, int frames, int read = -1) const {
+    std::vector<std::string> a = {binPath("app_glsl"), tmp_.path(), mode, std::to_string(frames)};
+    if (read >= 0) a.push_back(std::to_string(read));
+    return a;
+  }
+  ProcResult restyled(const std::vector<std::string>& options, const std::vector<std::string>& argv) const {
+    std::vector<std::string> a = {cliPath(), "run"};
+    a.insert(a.end(), options.begin(), options.end());
+    a.push_back("--");
+    a.insert(a.end(), argv.begin(), argv.end());
+    return run(a, env(), kTimeout);
+  }
+
+  static SuiteXvfb x_;
+  TempDir tmp_;
+};
+SuiteXvfb EmptyE2E::x_;
+
+TEST_F(EmptyE2E, HeadlessWritesEveryImageAndMarksTheEmptyFrames) {
+  const std::string out = tmp_.file("out"), stats = tmp_.file("s.jsonl");
+  const ProcResult r = restyled({"--present", "headless", "--style", "toon", "--frames", "5", "--out", out, "--stats",
+                                 stats, "--validate"},
+                                app("gs", 40));
+  ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
+  const auto lines = statsLines(stats);
+  ASSERT_EQ(lines.size(), 5u) << r.err;
+  for (const auto& j : lines) {
+    SCOPED_TRACE(j.dump());
+    EXPECT_EQ(j.value("empty", false), true);
+    EXPECT_EQ(j.value("empty_reason", ""), "1 draws with GLSL programs were not captured");
+    EXPECT_EQ(j.value("draws_not_captured", 0), 1);
+    EXPECT_EQ(j.value("vertices_not_captured", 0), 36);
+    EXPECT_EQ(j["not_captured"].value("shader_program", 0), 1);
+    EXPECT_EQ(j.value("batches", -1), 0);
+    EXPECT_TRUE(fileExists(out + "/" + j.value("image", std::string("?"))));
+  }
+  EXPECT_EQ(occurrences(r.err, "restyle: frame "), 1u) << r.err;
+  EXPECT_NE(r.err.find("restyle: frame 0: 1 draws with GLSL programs were not captured; nothing of the frame is drawn"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(occurrences(r.err, "is drawn but not captured: it has a geometry or tessellation stage"), 1u) << r.err;
+  EXPECT_EQ(r.err.find("validation"), std::string::npos) << r.err;
+}
+
+TEST_F(EmptyE2E, GlslAndFixedFunctionDrawsOfOneFrameAreBothStyled) {
+  const std::string stats = tmp_.file("s.jsonl");
+  const ProcResult r = restyled({"--present", "headless", "--style", "toon", "--frames", "3", "--out", tmp_.file("o"),
+                                 "--stats", stats, "--validate"},
+                                app("mixed", 40));
+  ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
+  const auto lines = statsLines(stats);
+  ASSERT_EQ(lines.size(), 3u) << r.err;
+  for (const auto& j : lines) {
+    SCOPED_TRACE(j.dump());
+    EXPECT_FALSE(j.contains("empty"));
+    EXPECT_EQ(j.value("draws_not_captured", -1), 0);
+    EXPECT_EQ(j.value("triangles", 0), 12 + 2);  // the fixed-function cube, the GLSL quad
+    EXPECT_GT(j.value("silhouettes", 0), 0);
+  }
+  EXPECT_EQ(r.err.find("restyle: frame "), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("validation"), std::string::npos) << r.err;
+}
+
+TEST_F(EmptyE2E, InplaceLeavesTheProgramsImageAsItDrewIt) {
+  // Frame 40 is read back: past --skip-app-draws' warm-up, which never
+  // engages while restyle's image is not the one seen.
+  const ProcResult native = run(app("gs", 42, 40), env(), kTimeout);
+  ASSERT_TRUE(native.ok()) << native.describe() << "\n" << native.err;
+  ASSERT_NE(hashLine(native.out), "") << native.out;
+  for (const bool skip : {false, true}) {
+    std::vector<std::string> options = {"--present", "inplace", "--style", "toon"};
+    if (skip) options.push_back("--skip-app-draws");
+    const ProcResult r = restyled(options, app("gs", 42, 40));
+    ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
+    EXPECT_EQ(r.out, native.out) << "the pixels read back and glGetError" << (skip ? " with --skip-app-draws" : "");
+    EXPECT_EQ(occurrences(r.err, "restyle: frame "), 1u) << r.err;
+  }
+  // The same cube through a GLSL program restyle captures, or drawn the
+  // fixed-function way, is styled in place; the program's errors stay its own.
+  for (const char* mode : {"glsl", "ff"}) {
+    const ProcResult own = run(app(mode, 12, 10), env(), kTimeout);
+    const ProcResult styled = restyled({"--present", "inplace", "--style", "toon"}, app(mode, 12, 10));
+    ASSERT_TRUE(own.ok() && styled.ok()) << mode << ": " << styled.describe() << "\n" << styled.err;
+    EXPECT_NE(hashLine(styled.out), hashLine(own.out)) << mode << ": inplace did not draw the styled frame";
+    EXPECT_NE(styled.out.find("glGetError: 0x0000"), std::string::npos) << styled.out;
+  }
+}
+
+// app_glsl's model-view-projection of a frame (its cubeMvp), column-major.
+std::array<double, 16> mvpOf(int frame) {
+  auto mul = [](const std::array<double, 16>& a, const std::array<double, 16>& b) {
+    std::array<double, 16> r{};
+    for (int c = 0; c < 4; ++c)
+      for (int row = 0; row < 4; ++row)
+        for (int k = 0; k < 4; ++k) r[c * 4 + row] += a[k * 4 + row] * b[c * 4 + k];
+    return r;
+  };
+  auto rotation = [](double degrees, double x, double y, double z) {
+    const double a = degrees * 3.14159265 / 180.0, c = std::cos(a), s = std::sin(a);
+    return std::array<double, 16>{x * x * (1 - c) + c, y * x * (1 - c) + z * s, x * z * (1 - c) - y * s, 0,
+                                  x * y * (1 - c) - z * s, y * y * (1 - c) + c, y * z * (1 - c) + x * s, 0,
+                                  x * z * (1 - c) + y * s, y * z * (1 - c) - x * s, z * z * (1 - c) + c, 0,
+                                  0, 0, 0, 1};
+  };
+  const double aspect = 300.0 / 200.0, n = 2, f = 20;
+  std::array<double, 16> p{};
+  p[0] = 2 * n / (2 * aspect);
+  p[5] = 2 * n / 2;
+  p[10] = -(f + n) / (f - n);
+  p[11] = -1;
+  p[14] = -2 * f * n / (f - n);
+  std::array<double, 16> t{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, -5.5, 1};
+  return mul(mul(mul(p, t), rotation(25, 1, 0, 0)), rotation(2.0 * frame, 0, 1, 0));
+}
+
+TEST_F(EmptyE2E, CapturedPositionsAreTheProgramsClipPositions) {
+  const std::string rsf = tmp_.file("c.rsf");
+  const ProcResult r = run({cliPath(), "capture", "-o", rsf, "--frames", "2", "--", binPath("app_glsl"), tmp_.path(),
+                            "glsl", "40"},
+                           env(), kTimeout);
+  ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
+  std::vector<scene::Stream> frames;
+  std::string error;
+  ASSERT_TRUE(scene::loadCapture(rsf, frames, error)) << error;
+  ASSERT_EQ(frames.size(), 2u);
+  // The cube's 36 vertices (two triangles a face, app_glsl's cubeBuffer).
+  static const float kCorners[8][3] = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1},
+                                       {-1, -1, 1},  {1, -1, 1},  {1, 1, 1},  {-1, 1, 1}};
+  static const int kFaces[6][4] = {{4, 5, 6, 7}, {1, 0, 3, 2}, {5, 1, 2, 6}, {0, 4, 7, 3}, {7, 6, 2, 3}, {0, 1, 5, 4}};
+  static const int kTri[6] = {0, 1, 2, 0, 2, 3};
+  for (const scene::Stream& s : frames) {
+    SCOPED_TRACE("frame " + std::to_string(s.frame));
+    EXPECT_EQ(s.not_captured.total(), 0u);
+    ASSERT_EQ(s.batches.size(), 1u);
+    const scene::Batch& b = s.batches[0];
+    ASSERT_EQ(b.vertex_count, 36u);
+    ASSERT_EQ(b.index_count, 36u);
+    const scene::Transform& t = s.transforms[b.transform];
+    EXPECT_EQ(t.modelview, (std::array<float, 16>{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}));
+    const auto mvp = mvpOf(int(s.frame));
+    double worst = 0;
+    for (uint32_t v = 0; v < 36; ++v) {
+      const float* corner = kCorners[kFaces[v / 6][kTri[v % 6]]];
+      const float* eye = s.vertices(b) + 4 * v;
+      for (int row = 0; row < 4; ++row) {
+        double want = mvp[12 + row], got = 0;
+        for (int k = 0; k < 3; ++k) want += mvp[k * 4 + row] * corner[k];
+        for (int k = 0; k < 4; ++k) got += double(t.projection[k * 4 + row]) * eye[k];
+        worst = std::max(worst, std::fabs(got - want) / std::max(1.0, std::fabs(want)));
+      }
+    }
+    EXPECT_LT(worst, 1e-5) << "the captured positions through the found projection against the CPU's";
+    // The draw's own connectivity: each triangle's vertices in the program's order.
+    for (uint32_t i = 0; i < 36; ++i) EXPECT_EQ(s.batchIndices(b)[i], i);
+  }
+}
+
+TEST_F(EmptyE2E, CapturesKeepTheCountsAndInfoReportsThem) {
+  const std::string rsf = tmp_.file("c.rsf");
+  const ProcResult r = run({cliPath(), "capture", "-o", rsf, "--frames", "2", "--", binPath("app_glsl"), tmp_.path(),
+                            "gs", "40"},
+                           env(), kTimeout);
+  ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
+  std::vector<scene::Stream> frames;
+  std::string error;
+  ASSERT_TRUE(scene::loadCapture(rsf, frames, error)) << error;
+  ASSERT_EQ(frames.size(), 2u);
+  for (const auto& f : frames) {
+    EXPECT_EQ(f.not_captured.draws[uint32_t(scene::NotCaptured::ShaderProgram)], 1u);
+    EXPECT_EQ(f.not_captured.vertices, 36u);
+    EXPECT_EQ(scene::emptyReason(f), "1 draws with GLSL programs were not captured");
+  }
+  const ProcResult info = run({cliPath(), "info", rsf}, testEnvironment(), kTimeout);
+  ASSERT_TRUE(info.ok()) << info.err;
+  EXPECT_NE(info.out.find("not captured 1 draws with GLSL programs (36 vertices)"), std::string::npos) << info.out;
+  const ProcResult json = run({cliPath(), "info", "--json", rsf}, testEnvironment(), kTimeout);
+  ASSERT_TRUE(json.ok()) << json.err;
+  const auto j = nlohmann::json::parse(json.out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << json.out;
+  EXPECT_EQ(j["version"], scene::kRsfVersion);
+  EXPECT_EQ(j["frames"][0]["draws_not_captured"], 1);
+  EXPECT_EQ(j["frames"][0]["empty"], true);
+}
+
+}  // namespace
+}  // namespace restyle::e2e
