@@ -17,6 +17,10 @@
 // of 1e-7, a singular modelview) must keep their coverage within 3 points of
 // the reference's.
 //
+// A case may carry a known departure from its reference (Case::known):
+// only its comparisons with the reference are excused, never a frame that
+// is not finite or sound, a failed render or a blank image.
+//
 // Also a ctest test (restyle_stability, with --validate: the Vulkan
 // validation layer on, no message allowed). The exit status is 1 when a
 // check fails; the table still prints.
@@ -68,7 +72,10 @@ struct Case {
   rs::Stream stream, reference;
   bool exact = true;  // the reference is the same eye-space scene: the images must match
   // A departure from the reference that is known and not fixed yet: the
-  // checks still run and the table shows them, but they do not fail the run.
+  // image comparisons with the reference (pixels off, coverage) still run
+  // and the table shows them, but they do not fail the run. Every other
+  // check (finite, checkFrame, the renders, a blank image, validation
+  // messages) fails it as in any case.
   std::string known;
 };
 
@@ -409,16 +416,17 @@ int main(int argc, char** argv) {
   int failures = 0;
   std::vector<std::string> failure_lines;
   std::vector<std::string> known_lines;
-  const std::string* known = nullptr;  // the current case's known issue, if any
   auto fail = [&](const std::string& what) {
-    if (known && !known->empty()) {
-      known_lines.push_back(what);
-      std::fprintf(stderr, "restyle_bench_stability: known issue: %s\n", what.c_str());
-      return;
-    }
     ++failures;
     failure_lines.push_back(what);
     std::fprintf(stderr, "restyle_bench_stability: check failed: %s\n", what.c_str());
+  };
+  // A departure of the image from the reference's: excused only where the
+  // case names it as its known issue.
+  auto departs = [&](const Case& c, const std::string& what) {
+    if (c.known.empty()) return fail(what);
+    known_lines.push_back(what);
+    std::fprintf(stderr, "restyle_bench_stability: known issue: %s\n", what.c_str());
   };
 
   std::vector<std::unique_ptr<vk::Restyler>> restylers;
@@ -439,6 +447,25 @@ int main(int argc, char** argv) {
   }
   if (!images.empty()) fs::create_directories(images);
 
+  vk::RenderSettings settings;
+  settings.width = width;
+  settings.height = height;
+  // Each style's image of an empty frame (its background, paper texture
+  // and all): an image that differs from it in under 1% of the pixels is
+  // blank.
+  std::vector<vk::Pixels> empty(kStyles.size());
+  for (size_t s = 0; s < kStyles.size(); ++s) {
+    auto e = restylers[s]->render(rs::Stream{}, settings, empty[s]);
+    if (!e) {
+      std::fprintf(stderr, "restyle_bench_stability: style %s: an empty frame: %s\n", kStyles[s].c_str(),
+                   e.error().str().c_str());
+      return 1;
+    }
+  }
+  auto blank = [&](size_t s, const vk::Pixels& img) {
+    return !(restyle::testing::compareImages(img, empty[s], 8).share_over_8 >= 0.01);
+  };
+
   const std::vector<Case> cases = makeCases();
   std::printf("Each case drawn at %ux%u by `Restyler::render` with %zu styles (", width, height, kStyles.size());
   for (size_t s = 0; s < kStyles.size(); ++s) std::printf("%s%s", s ? ", " : "", kStyles[s].c_str());
@@ -449,7 +476,8 @@ int main(int argc, char** argv) {
               "passes. *coverage*: share of passthrough's pixels that are not the background, case / reference. "
               "Per style, the share of pixels with a channel off by more than 8 against the reference. *exact* "
               "cases must match within 1%% of the pixels in every style; the others keep passthrough's coverage "
-              "within 3 points of the reference's.\n\n");
+              "within 3 points of the reference's. No image may be blank (under 1%% of its pixels off the "
+              "style's image of an empty frame by more than 8).\n\n");
   std::printf("| case | locations | triangles (degenerate) | dropped | edges | silhouettes | creases | finite | "
               "coverage |");
   for (const std::string& s : kStyles) std::printf(" %s off |", s.c_str());
@@ -457,12 +485,8 @@ int main(int argc, char** argv) {
   for (size_t s = 0; s < kStyles.size(); ++s) std::printf(" ---: |");
   std::printf(" --- | --- |\n");
 
-  vk::RenderSettings settings;
-  settings.width = width;
-  settings.height = height;
   for (size_t ci = 0; ci < cases.size(); ++ci) {
     const Case& c = cases[ci];
-    known = nullptr;  // a frame that is not finite or not sound always fails
     const int failures_before = failures;
     const size_t known_before = known_lines.size();
     // The whole frame, every step: finite and sound.
@@ -475,7 +499,6 @@ int main(int argc, char** argv) {
     const std::string structure = rs::checkFrame(all);
     if (!finite) fail(c.name + ": not finite: " + where);
     if (!structure.empty()) fail(c.name + ": checkFrame: " + structure);
-    known = &c.known;
 
     std::vector<double> off(kStyles.size(), NAN);
     double cov = NAN, cov_ref = NAN;
@@ -495,9 +518,13 @@ int main(int argc, char** argv) {
       }
       const auto d = restyle::testing::compareImages(img, ref, 8);
       off[s] = d.share_over_8;
+      // A blank image is never excused (a known departure is one of an
+      // image that shows something).
+      if (blank(s, img)) fail(c.name + " " + kStyles[s] + ": the image is blank");
+      if (blank(s, ref)) fail(c.name + " " + kStyles[s] + ": the reference image is blank");
       if (kStyles[s] == "passthrough") cov = coverage(img), cov_ref = coverage(ref);
       if (c.exact && d.share_over_8 > 0.01)
-        fail(c.name + " " + kStyles[s] + ": " + std::to_string(100 * d.share_over_8) + "% of the pixels differ");
+        departs(c, c.name + " " + kStyles[s] + ": " + std::to_string(100 * d.share_over_8) + "% of the pixels differ");
       if (!images.empty()) {
         std::string error;
         const std::string stem = (fs::path(images) / ("case" + std::to_string(ci) + "-" + kStyles[s])).string();
@@ -505,8 +532,9 @@ int main(int argc, char** argv) {
         vk::writePng(stem + "-reference.png", ref, error);
       }
     }
-    if (!(std::fabs(cov - cov_ref) <= 0.03)) fail(c.name + ": coverage " + std::to_string(cov) + " against " + std::to_string(cov_ref));
-    if (!(cov > 0.01)) fail(c.name + ": the image is blank");
+    if (std::isnan(cov)) fail(c.name + ": no passthrough image to measure the coverage of");
+    else if (!(std::fabs(cov - cov_ref) <= 0.03))
+      departs(c, c.name + ": coverage " + std::to_string(cov) + " against " + std::to_string(cov_ref));
     std::printf("| %s | %s | %s (%s) | %s | %s | %s | %s | %s | %.1f%% / %.1f%% |", c.name.c_str(),
                 fmtCount(counts.locations.size()).c_str(), fmtCount(counts.triangles.size()).c_str(),
                 fmtCount(counts.degenerate).c_str(), fmtCount(counts.dropped).c_str(),
@@ -519,7 +547,6 @@ int main(int argc, char** argv) {
                 : known_lines.size() != known_before ? "**known issue** (below)"
                                                      : "ok");
   }
-  known = nullptr;
   uint32_t messages = 0;
   for (auto& r : restylers) messages += r->context().validationMessages();
   if (validate && messages) fail(std::to_string(messages) + " Vulkan validation messages");
@@ -527,7 +554,9 @@ int main(int argc, char** argv) {
               validate ? ", validation layer on" : "");
   for (const Case& c : cases)
     if (!c.known.empty())
-      std::printf("Known issue, %s: %s; its checks do not fail the run:\n\n", c.name.c_str(), c.known.c_str());
+      std::printf("Known issue, %s: %s; its departures from the reference (pixels off, coverage) do not fail the "
+                  "run, its other checks do:\n\n",
+                  c.name.c_str(), c.known.c_str());
   for (const std::string& l : known_lines) std::printf("- %s\n", l.c_str());
   if (!known_lines.empty()) std::printf("\n");
   if (failures) {
