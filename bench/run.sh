@@ -107,11 +107,11 @@ Both llvmpipe (the program) and lavapipe (restyle) run on the same cores.
 - *overlay STYLE*: each frame recorded and handed to restyle's worker
   thread, which rebuilds it, draws it with Vulkan and shows it in the
   overlay window while the program goes on. The overlay is a mailbox (as
-  \\`VK_PRESENT_MODE_MAILBOX_KHR\\`): the program never waits for restyle, and
+  \`VK_PRESENT_MODE_MAILBOX_KHR\`): the program never waits for restyle, and
   a frame restyle had no time for is replaced by the program's next one. So
   *fps* is the program's pace and *styled frames/s* the frames restyle
   showed; *latency* is the median time from the program's end of a frame to
-  its styled image shown (the stats lines' \\`render_ms.latency\\`).
+  its styled image shown (the stats lines' \`render_ms.latency\`).
 - *--skip-app-draws*: the program's own draws into its window run under
   \`GL_RASTERIZER_DISCARD\` (intercept/skip.h).
 - restyle-demo (OSMesa): *inplace*, since OSMesa has no window for an
