@@ -26,6 +26,15 @@ passthrough goal (within 3% of native), each program runs --pairs times
 natively and under passthrough back to back, and the ratio of each pair is
 reported (median and range), which drifts far less than the rounds' fps.
 
+The headline column is what a user gets: the styled frames restyle showed
+per second over min(native fps, 60), the most the program could show on a
+60 Hz display (under --skip-app-draws the program's own fps says nothing of
+it: the overlay is a mailbox). The verdicts at the end are judged on it
+(overlay toon, with and without --skip-app-draws: at least 1) and, for
+passthrough, on the paired fps and CPU ratios (within 3%) and on
+librestyle.so's share of the CPU samples under perf (at most 3%; "not
+judged" without perf).
+
 Usage: overhead.py BUILD_DIR [--rounds N] [--seconds S] [--warmup S]
                    [--sizes WxH,...] [--only glxgears,demo,es2gears] [--pairs N]
 Prints Markdown tables on stdout, progress on stderr.
@@ -42,6 +51,9 @@ import tempfile
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+
+DISPLAY_HZ = 60.0  # a user sees at most the display's refresh rate
+PASSTHROUGH_MARGIN = 0.03  # passthrough's goal: within 3% of native
 
 
 def start_xvfb():
@@ -143,12 +155,14 @@ def layer_share(runner, argv, rargs, finish):
                              capture_output=True, text=True, timeout=120).stdout
     except (SystemExit, subprocess.SubprocessError, OSError):
         return None
-    total = 0.0
+    total, rows = 0.0, 0
     for line in rep.splitlines():
         parts = line.split()
-        if len(parts) >= 2 and parts[0].endswith("%") and parts[1] == "librestyle.so":
-            total += float(parts[0][:-1])
-    return total
+        if len(parts) >= 2 and parts[0].endswith("%"):
+            rows += 1
+            if parts[1] == "librestyle.so":
+                total += float(parts[0][:-1])
+    return total if rows else None  # no samples at all: perf did not record (permissions?)
 
 
 def configurations(a, build):
@@ -234,40 +248,73 @@ def main():
         xvfb.terminate()
         shutil.rmtree(tmp, ignore_errors=True)
 
-    print("| program | configuration | fps (median) | ratio to native | styled frames/s | latency ms | CPU ms/frame | runs (fps) |")
-    print("| --- | --- | ---: | ---: | ---: | ---: | ---: | --- |")
     native = {}
     for i, (prog, name, _, rargs, _) in enumerate(cfgs):
         if rargs is None:
             native[prog] = statistics.median(x[0] for x in results[i])
+
+    def shown(i):
+        """Median styled frames/s of configuration i over min(native fps, 60),
+        or None where restyle showed no styled frames (native, passthrough)."""
+        styled = [x[2] for x in results[i] if x[2] is not None]
+        if not styled:
+            return None
+        return statistics.median(styled) / min(native[cfgs[i][0]], DISPLAY_HZ)
+
+    print("| program | configuration | **styled frames shown ÷ min(native fps, 60)** | styled frames/s | latency ms | "
+          "fps (median) | fps ratio to native | CPU ms/frame | runs (fps) |")
+    print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |")
     for i, (prog, name, _, rargs, _) in enumerate(cfgs):
         fps = statistics.median(x[0] for x in results[i])
         cpu = statistics.median(x[1] for x in results[i])
         styled = [x[2] for x in results[i] if x[2] is not None]
         latency = [x[3] for x in results[i] if x[3] is not None]
-        print("| %s | %s | %.1f | %.3f | %s | %s | %.2f | %s |" %
-              (prog, name, fps, fps / native[prog], "%.1f" % statistics.median(styled) if styled else "-",
-               "%.1f" % statistics.median(latency) if latency else "-", cpu,
+        headline = shown(i)
+        print("| %s | %s | %s | %s | %s | %.1f | %.3f | %.2f | %s |" %
+              (prog, name, "**%.2f**" % headline if headline is not None else "-",
+               "%.1f" % statistics.median(styled) if styled else "-",
+               "%.1f" % statistics.median(latency) if latency else "-", fps, fps / native[prog], cpu,
                ", ".join("%.0f" % x[0] for x in results[i])))
 
-    # The goals of issue 6, judged on the tables above.
+    # The goals, judged on the tables: what a user sees of a restyled
+    # program (issue 16), and what passthrough costs (issue 6).
     goals = []
     for i, (prog, name, _, rargs, _) in enumerate(cfgs):
-        if name == "overlay toon, --skip-app-draws":
-            ratio = statistics.median(x[0] for x in results[i]) / native[prog]
-            goals.append("%s restyled with toon and --skip-app-draws runs at %.3f× native (goal: at least 1): %s" %
-                         (prog, ratio, "met" if ratio >= 1 else "not met"))
-    for prog, share in (shares.items() if pairs else []):
+        if name in ("overlay toon", "overlay toon, --skip-app-draws"):
+            v = shown(i)
+            if v is None:
+                goals.append("%s, %s: no styled frames shown (goal: styled frames shown ÷ min(native fps, 60) "
+                             "at least 1): not met" % (prog, name))
+                continue
+            styled = statistics.median(x[2] for x in results[i] if x[2] is not None)
+            goals.append("%s, %s: %.1f styled frames shown per second against min(%.1f native, 60), %.2f× "
+                         "(goal: at least 1): %s" %
+                         (prog, name, styled, native[prog], v, "met" if v >= 1 else "not met"))
+    lo, hi = 1 - PASSTHROUGH_MARGIN, 1 + PASSTHROUGH_MARGIN
+    for prog, rs in pairs.items():
+        if rs:
+            f = statistics.median(x[0] for x in rs)
+            c = statistics.median(x[1] for x in rs)
+            goals.append("%s under passthrough: fps ratio %.3f, CPU ms/frame ratio %.3f to native (medians of %d "
+                         "back-to-back pairs; goal: fps at least %.2f and CPU at most %.2f): %s" %
+                         (prog, f, c, len(rs), lo, hi, "met" if f >= lo and c <= hi else "not met"))
+        else:
+            goals.append("%s under passthrough: fps and CPU ratios to native: not judged (no pairs run)" % prog)
+        share = shares.get(prog)
         if share is not None:
-            goals.append("%s under passthrough spends %.2f%% of its CPU samples in librestyle.so "
-                         "(goal: within 3%% of native): %s" % (prog, share, "met" if share <= 3 else "not met"))
+            goals.append("%s under passthrough spends %.2f%% of its CPU samples in librestyle.so (goal: at most "
+                         "%.0f%%): %s" % (prog, share, 100 * PASSTHROUGH_MARGIN,
+                                          "met" if share <= 100 * PASSTHROUGH_MARGIN else "not met"))
+        else:
+            goals.append("%s under passthrough: librestyle.so's share of the CPU samples: not judged (no perf "
+                         "samples: perf missing or not permitted)" % prog)
     if goals:
         print()
-        print("Goals (issue 6):")
+        print("Goals (issues 6 and 16):")
         print()
         for g in goals:
             print("- " + g)
-    if pairs:
+    if any(pairs.values()):
         print()
         print("Passthrough against native, %d back-to-back pairs per program (the order alternating); "
               "ratios passthrough / native, median and range over the pairs:" % a.pairs)
@@ -276,12 +323,14 @@ def main():
               "librestyle.so's share of the CPU samples |")
         print("| --- | ---: | --- | ---: | --- | ---: |")
         for prog, rs in pairs.items():
+            if not rs:
+                continue
             f = [x[0] for x in rs]
             c = [x[1] for x in rs]
             share = shares.get(prog)
             print("| %s | %.3f | %.3f - %.3f | %.3f | %.3f - %.3f | %s |" %
                   (prog, statistics.median(f), min(f), max(f), statistics.median(c), min(c), max(c),
-                   "%.2f%%" % share if share is not None else "-"))
+                   "%.2f%%" % share if share is not None else "not judged (no perf)"))
 
 
 if __name__ == "__main__":

@@ -89,7 +89,8 @@ section_overhead() {
 ## Overhead on real programs
 
 Command: \`python3 bench/overhead.py $build $args\` (bench/overhead.py;
-bench/swapcount.c counts the frames). Each program runs natively and under
+bench/swapcount.c counts the frames). Run: ${today}, $(nproc) cores, ${cpu},
+Mesa ${mesa}. Each program runs natively and under
 \`restyle run\` in every configuration once per round, in an order rotated
 from round to round, under one Xvfb with \`vblank_mode=0\`. Each run is
 measured for 2 s after 1.5 s of warm-up (start-up, Vulkan set-up, the first
@@ -101,6 +102,18 @@ frames restyle drew and showed over the same window (its \`--stats\` lines),
 program, llvmpipe, lavapipe, restyle) per program frame. Cells are medians of
 the rounds; the ratio is the median over the same program's native median.
 Both llvmpipe (the program) and lavapipe (restyle) run on the same cores.
+
+The headline column is what a user gets: *styled frames shown ÷ min(native
+fps, 60)*, the styled frames restyle showed per second over the most the
+program itself could show on a 60 Hz display. "Restyled at least as fast as
+native" is judged on it for overlay toon, with and without
+\`--skip-app-draws\` (goal: at least 1); the program's own fps under
+\`--skip-app-draws\` says nothing of it, since the overlay is a mailbox.
+Passthrough's "within 3% of native" is judged twice: on the paired fps and
+CPU ms/frame ratios (fps at least 0.97, CPU at most 1.03, the medians of the
+pairs), which count what the layer costs in libGL and Mesa too, and on
+librestyle.so's share of the CPU samples under \`perf record\` (at most 3%;
+"not judged" where perf is missing or records nothing).
 
 - *passthrough*: \`--present passthrough\`: every GL call goes through the
   layer's entry points and is forwarded; nothing is recorded.
