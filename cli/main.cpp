@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <array>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -261,6 +262,14 @@ int runInfo(const std::string& path, const InfoOptions& o) {
                 count(f, kNeedCreases, f.creases).c_str());
     std::printf("  objects     %zu (%llu from the cache)\n", f.objects.size(),
                 static_cast<unsigned long long>(f.cache_hits));
+    std::array<uint64_t, kEyeSpaceCount> eye{};
+    for (const Batch& b : s.batches) eye[uint32_t(b.eye_space)]++;
+    if (eye[0] != s.batches.size()) {
+      std::printf("  eye space  ");
+      for (uint32_t e = 0; e < kEyeSpaceCount; ++e)
+        if (eye[e]) std::printf(" %s %llu", eyeSpaceName(EyeSpace(e)), static_cast<unsigned long long>(eye[e]));
+      std::printf(" (batches)\n");
+    }
     if (s.not_captured.total())
       std::printf("  not captured %s (%llu vertices)\n", describeNotCaptured(s.not_captured).c_str(),
                   static_cast<unsigned long long>(s.not_captured.vertices));

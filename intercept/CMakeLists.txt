@@ -11,7 +11,7 @@ add_custom_target(restyle_entrypoints DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/entryp
 
 # The state mirror: no GL calls, no process-wide state (layer.h's functions
 # are provided by layer.cpp in the library, and by a fake sink in tests).
-add_library(restyle_mirror STATIC assemble.cpp convert.cpp mirror.cpp mirror_arrays.cpp mirror_captured.cpp)
+add_library(restyle_mirror STATIC assemble.cpp convert.cpp mirror.cpp mirror_arrays.cpp mirror_captured.cpp glsl/camera.cpp)
 target_link_libraries(restyle_mirror PUBLIC restyle_scene PRIVATE restyle_warnings)
 set_target_properties(restyle_mirror PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 
@@ -31,7 +31,6 @@ add_library(restyle_layer SHARED
   skip.cpp
   glsl/hooks_stage.cpp
   glsl/capture.cpp
-  glsl/camera.cpp
   empty.cpp
   hooks_glx.cpp
   hooks_egl.cpp

@@ -922,6 +922,7 @@ void Context::emit(scene::Primitive prim, uint32_t attribs, const float* verts, 
   const uint32_t stride = scene::layoutOf(attribs).stride;
   scene::Batch* last = stream_.batches.empty() ? nullptr : &stream_.batches.back();
   const bool merge = last && last->primitive == prim && last->attribs == attribs && last->source == source &&
+                     last->eye_space == captured_eye_space_ &&
                      last->transform == transform_index_ && last->state == state_index_ &&
                      uint64_t(last->vertex_count) + nverts < (1ull << 31);
   const uint32_t base = merge ? last->vertex_count : 0;
@@ -934,6 +935,7 @@ void Context::emit(scene::Primitive prim, uint32_t attribs, const float* verts, 
     b.transform = transform_index_;
     b.state = state_index_;
     b.source = source;
+    b.eye_space = captured_eye_space_;
     stream_.batches.push_back(b);
     last = &stream_.batches.back();
   }

@@ -177,7 +177,8 @@ class Context {
   // has_restart, elements equal to restart split the runs (primitive
   // restart). Elements out of the range are an error: nothing is recorded.
   void drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t count, uint32_t lo, const float* positions,
-                    uint32_t npositions, const std::array<float, 16>& projection, bool has_restart, uint32_t restart);
+                    uint32_t npositions, const std::array<float, 16>& projection, scene::EyeSpace eye_space,
+                    bool has_restart, uint32_t restart);
   // The reason draws made now cannot be recorded (a shader stage, or
   // RESTYLE_FAULT=refuse-draws), if there is one.
   bool stageReason(scene::NotCaptured& why) const;
@@ -256,6 +257,7 @@ class Context {
   bool arb_vertex_program_ = false;  // glEnable(GL_VERTEX_PROGRAM_ARB)
   bool refuse_draws_ = false;        // RESTYLE_FAULT=refuse-draws
   const scene::Transform* captured_transform_ = nullptr;  // drawCaptured's, while it emits
+  scene::EyeSpace captured_eye_space_ = scene::EyeSpace::FixedFunction;
 
   struct AttribSnapshot {
     uint32_t mask;

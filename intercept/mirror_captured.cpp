@@ -7,7 +7,7 @@ namespace restyle::intercept {
 
 void Context::drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t count, uint32_t lo,
                            const float* positions, uint32_t npositions, const std::array<float, 16>& projection,
-                           bool has_restart, uint32_t restart) {
+                           scene::EyeSpace eye_space, bool has_restart, uint32_t restart) {
   if (!isPrimitiveMode(mode) || npositions == 0) return;
   for (uint32_t i = 0; i < count; ++i)
     if ((!has_restart || elements[i] != restart) && (elements[i] < lo || elements[i] - lo >= npositions)) return;
@@ -30,9 +30,11 @@ void Context::drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t cou
   t.viewport = viewport_;
   t.depth_range = depth_range_;
   captured_transform_ = &t;
+  captured_eye_space_ = eye_space;
   emit(primitiveOf(mode), 0, positions, npositions, out.data(), uint32_t(out.size()),
        {scene::SourceKind::ClientArray, 0, 0});
   captured_transform_ = nullptr;
+  captured_eye_space_ = scene::EyeSpace::FixedFunction;
 }
 
 }  // namespace restyle::intercept

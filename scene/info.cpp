@@ -1,5 +1,7 @@
 #include "scene/info.h"
 
+#include <array>
+
 namespace restyle::scene {
 
 nlohmann::json frameJson(const Stream& s, const Frame& f, bool with_stream) {
@@ -49,6 +51,16 @@ nlohmann::json frameJson(const Stream& s, const Frame& f, bool with_stream) {
   j["draws_not_captured"] = s.not_captured.total();
   j["vertices_not_captured"] = s.not_captured.vertices;
   j["not_captured"] = std::move(not_captured);
+  // How each batch's (and object's) eye space was found.
+  nlohmann::json eye = nlohmann::json::object(), object_eye = nlohmann::json::array();
+  std::array<uint64_t, kEyeSpaceCount> by{};
+  for (const auto& b : s.batches) by[uint32_t(b.eye_space)]++;
+  for (uint32_t e = 0; e < kEyeSpaceCount; ++e)
+    if (by[e]) eye[eyeSpaceName(EyeSpace(e))] = by[e];
+  for (const auto& o : f.objects)
+    object_eye.push_back(o.first_batch < s.batches.size() ? eyeSpaceName(s.batches[o.first_batch].eye_space) : "?");
+  j["eye_space"] = std::move(eye);
+  j["object_eye_space"] = (f.computed & kNeedObjects) ? object_eye : nlohmann::json(nullptr);
   if (const std::string why = emptyReason(s); !why.empty()) {
     j["empty"] = true;
     j["empty_reason"] = why;

@@ -93,7 +93,7 @@ bool parseFrame(Reader& r, uint32_t version, Stream& s, std::string& why) {
   if (nb > r.left() / kBatchSize) { why = "batch count " + std::to_string(nb) + " larger than the file"; return false; }
   s.batches.resize(nb);
   for (Batch& b : s.batches) {
-    uint8_t prim = 0, kind = 0, pad[6];
+    uint8_t prim = 0, kind = 0, pad[6];  // version 3: pad[0] is the eye space
     if (!r.get(prim) || !r.get(kind) || !r.get(pad) || !r.get(b.attribs) || !r.get(b.vertex_count) ||
         !r.get(b.index_count) || !r.get(b.data_offset) || !r.get(b.index_offset) || !r.get(b.transform) ||
         !r.get(b.state) || !r.get(b.source.id) || !r.get(b.source.version)) {
@@ -102,8 +102,10 @@ bool parseFrame(Reader& r, uint32_t version, Stream& s, std::string& why) {
     }
     if (prim >= kPrimitiveCount) { why = "unknown primitive kind " + std::to_string(prim); return false; }
     if (kind >= kSourceKindCount) { why = "unknown source kind " + std::to_string(kind); return false; }
+    if (version >= 3 && pad[0] >= kEyeSpaceCount) { why = "unknown eye space " + std::to_string(pad[0]); return false; }
     b.primitive = Primitive(prim);
     b.source.kind = SourceKind(kind);
+    b.eye_space = version >= 3 ? EyeSpace(pad[0]) : EyeSpace::FixedFunction;
   }
   if (!r.getArray(s.transforms, nt)) { why = "transform count larger than the file"; return false; }
   if (!r.getArray(s.states, ns)) { why = "state count larger than the file"; return false; }
@@ -136,7 +138,7 @@ void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t versio
   for (const Batch& b : s.batches) {
     put(out, uint8_t(b.primitive));
     put(out, uint8_t(b.source.kind));
-    const uint8_t pad[6] = {};
+    const uint8_t pad[6] = {uint8_t(version >= 3 ? uint8_t(b.eye_space) : 0), 0, 0, 0, 0, 0};
     put(out, pad);
     put(out, b.attribs); put(out, b.vertex_count); put(out, b.index_count);
     put(out, b.data_offset); put(out, b.index_offset);

@@ -6,7 +6,8 @@
 // 2 the clear colour (4 f32, RGBA) and the cleared flag (u32, 0 or 1), from
 // version 3 the draws not captured (a u32 per NotCaptured reason, then the
 // u64 vertex count), five u64 counts (batches, transforms, states, floats,
-// indices) and the arrays. A version 1 frame header is 60 bytes, a version 2
+// indices) and the arrays; a batch's eye space is the first byte of its
+// padding from version 3. A version 1 frame header is 60 bytes, a version 2
 // one 80, a version 3 one 108.
 //
 // The writer writes version 3. The loader reads versions 1 to 3; a version 1

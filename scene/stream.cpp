@@ -53,6 +53,16 @@ const char* frameEndName(FrameEnd e) {
   return "?";
 }
 
+const char* eyeSpaceName(EyeSpace e) {
+  switch (e) {
+    case EyeSpace::FixedFunction: return "fixed_function";
+    case EyeSpace::Uniform: return "uniform";
+    case EyeSpace::Fit: return "fit";
+    case EyeSpace::Clip: return "clip";
+  }
+  return "?";
+}
+
 const char* notCapturedName(NotCaptured r) {
   switch (r) {
     case NotCaptured::ShaderProgram: return "shader_program";
@@ -214,6 +224,7 @@ std::string validate(const Stream& s) {
     const std::string at = "batch " + std::to_string(i) + ": ";
     if (uint32_t(b.primitive) >= kPrimitiveCount) return at + "bad primitive kind";
     if (uint32_t(b.source.kind) >= kSourceKindCount) return at + "bad source kind";
+    if (uint32_t(b.eye_space) >= kEyeSpaceCount) return at + "bad eye space";
     if (b.attribs & ~kAttribAllMask) return at + "unknown attribute bits";
     if (b.index_count % kPerPrim[uint32_t(b.primitive)] != 0)
       return at + "index count is not a multiple of the primitive size";

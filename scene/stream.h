@@ -129,6 +129,16 @@ struct RenderState {
   bool operator==(const RenderState&) const = default;
 };
 
+// How a batch's eye space was found: the fixed-function matrices, or for a
+// draw captured after its vertex shader (intercept/glsl/) the projection
+// among the program's uniforms, or one fitted to the clip positions with an
+// assumed field of view (the positions are then exact on the screen, angles
+// in eye space approximate), or none (clip space itself, the identity
+// projection).
+enum class EyeSpace : uint8_t { FixedFunction = 0, Uniform = 1, Fit = 2, Clip = 3 };
+constexpr uint32_t kEyeSpaceCount = 4;
+const char* eyeSpaceName(EyeSpace e);  // "fixed_function", "uniform", "fit", "clip"
+
 // One run of primitives of one kind, drawn under one transform and state.
 // Vertex data: vertex_count * layoutOf(attribs).stride floats in
 // Stream::data from data_offset. Indices: index_count entries in
@@ -144,6 +154,7 @@ struct Batch {
   uint32_t transform = 0;  // index into Stream::transforms
   uint32_t state = 0;      // index into Stream::states
   Source source;
+  EyeSpace eye_space = EyeSpace::FixedFunction;
 };
 
 // Why a frame ended.

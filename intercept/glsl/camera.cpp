@@ -73,15 +73,6 @@ bool looksLikeProjection(const Mat4& m) {
 
 }  // namespace
 
-const char* cameraWayName(CameraWay w) {
-  switch (w) {
-    case CameraWay::Uniform: return "uniform";
-    case CameraWay::Fit: return "fit";
-    case CameraWay::Clip: return "clip";
-  }
-  return "?";
-}
-
 bool explains(const Mat4& p, const float* clip, uint32_t n, uint32_t stride) {
   D4 inv;
   if (n == 0 || !invert(p, inv)) return false;
@@ -105,7 +96,7 @@ Camera findCamera(const std::vector<Mat4>& candidates, const float* clip, uint32
   for (const Mat4& m : candidates)
     if (looksLikeProjection(m) && explains(m, clip, n, stride)) {
       cam.projection = m;
-      cam.way = CameraWay::Uniform;
+      cam.way = scene::EyeSpace::Uniform;
       return cam;
     }
   cam.projection = Mat4{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
@@ -126,7 +117,7 @@ Camera findCamera(const std::vector<Mat4>& candidates, const float* clip, uint32
   const double denom = m * sww - sw * sw;
   if (m < 3 || !(wmax - wmin > 1e-4 * std::max(1.0, std::fabs(wmax))) || denom <= 0) {
     // Constant w: an orthographic (or 2D) draw; clip space is a fine eye space.
-    if (m > 0 && std::fabs(wmax - 1.0) < 1e-4 && std::fabs(wmin - 1.0) < 1e-4) cam.way = CameraWay::Fit;
+    if (m > 0 && std::fabs(wmax - 1.0) < 1e-4 && std::fabs(wmin - 1.0) < 1e-4) cam.way = scene::EyeSpace::Fit;
     return cam;
   }
   const double a = (m * swz - sw * sz) / denom, b = (sz - a * sw) / m;
@@ -147,7 +138,7 @@ Camera findCamera(const std::vector<Mat4>& candidates, const float* clip, uint32
   p[11] = -1;
   p[14] = float(B);
   cam.projection = p;
-  cam.way = CameraWay::Fit;
+  cam.way = scene::EyeSpace::Fit;
   return cam;
 }
 

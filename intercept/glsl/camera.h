@@ -8,7 +8,10 @@
 // m[15] = 1) and is taken only when it explains the captured positions:
 // every sampled clip position, taken back through its inverse, must land at
 // an eye-space point with w = 1, as clip = P * (modelview * vertex) gives
-// for any affine modelview. Where none does (a program that uploads only
+// for any affine modelview. That checks the depth rows (near and far, a
+// matrix that is no projection, a light's projection for a shadow map with
+// other planes); the horizontal and vertical scale cannot be checked from
+// clip positions alone, and are taken from the uniform. Where none does (a program that uploads only
 // the product of its matrices), near and far come from the linear relation
 // of clip z and w (z_clip = -A w_clip + B for a perspective projection), and
 // the field of view is assumed: the screen positions stay exact (P * eye is
@@ -20,20 +23,18 @@
 #include <cstdint>
 #include <vector>
 
+#include "scene/stream.h"
+
 namespace restyle::intercept::glsl {
 
 using Mat4 = std::array<float, 16>;  // column-major, as GL
 
-enum class CameraWay : uint8_t {
-  Uniform = 0,  // one of the program's mat4 uniforms
-  Fit = 1,      // near/far fitted, the field of view assumed
-  Clip = 2,     // neither: eye space is clip space (identity projection)
-};
-const char* cameraWayName(CameraWay w);  // "uniform", "fit", "clip"
-
+// way: Uniform (one of the program's mat4 uniforms), Fit (near and far
+// fitted, the field of view assumed), or Clip (neither: eye space is clip
+// space, the identity projection).
 struct Camera {
   Mat4 projection{};
-  CameraWay way = CameraWay::Clip;
+  scene::EyeSpace way = scene::EyeSpace::Clip;
 };
 
 // Chooses the projection for n clip positions (x y z w each, 4 floats apart

@@ -400,7 +400,8 @@ bool capture(Context* c, ContextState& cs, const Shadow& sh, uint32_t mode, cons
       for (uint32_t e : elements) s.instanced.push_back(e == kRestart ? e : e + uint32_t(k * n));
     all = &s.instanced;
   }
-  c->drawCaptured(mode, all->data(), uint32_t(all->size()), lo, s.clip.data(), total, cam.projection, true, kRestart);
+  c->drawCaptured(mode, all->data(), uint32_t(all->size()), lo, s.clip.data(), total, cam.projection, cam.way, true,
+                  kRestart);
   return true;
 }
 

@@ -90,6 +90,6 @@ add_executable(app_skip_read app_skip_read.c)
 target_link_libraries(app_skip_read PRIVATE OpenGL::GL OpenGL::GLX X11::X11)
 
 # app_glsl: draws with a GLSL program, with the fixed-function pipeline, or
-# both, for the tests of frames restyle cannot capture (tests/e2e/empty_e2e_test.cpp).
+# both, for the tests of frames restyle cannot capture (tests/e2e/glsl_e2e_test.cpp).
 add_executable(app_glsl app_glsl.c)
 target_link_libraries(app_glsl PRIVATE OpenGL::GL OpenGL::GLX X11::X11 m)

@@ -1,5 +1,5 @@
 /* app_glsl: a GLX program that draws with a GLSL program, for the tests of
- * frames restyle cannot capture (tests/e2e/empty_e2e_test.cpp).
+ * the capture after the vertex stage and of frames restyle cannot capture (tests/e2e/glsl_e2e_test.cpp).
  *
  * An Xlib window named "app_glsl" at (50, 60), 300x200, double-buffered
  * RGBA with depth, a compatibility context (glXCreateContext). Every frame
@@ -8,16 +8,17 @@
  *          magenta, cyan) through a GLSL program: positions and colours as
  *          generic vertex attributes from a buffer object, the
  *          model-view-projection matrix as a uniform, glDrawArrays;
+ *   split  the same, the projection and the model-view as two uniforms;
  *   gs     the same through a program with a pass-through geometry shader
  *          (GLSL 1.50), which restyle does not capture;
  *   ff     the same cube with glBegin/glEnd and the fixed-function pipeline;
  *   mixed  the fixed-function cube, and a small GLSL quad in the lower left.
  * The cube turns 2 degrees a frame, so every run draws the same frames.
- * In glsl and gs modes without a frame count, the cube is drawn the
+ * In glsl, split and gs modes without a frame count, the cube is drawn the
  * fixed-function way while DIR/to-ff exists and DIR/to-glsl does not (the
  * test's switch).
  *
- * usage: app_glsl DIR glsl|gs|ff|mixed [FRAMES [READ]]
+ * usage: app_glsl DIR glsl|split|gs|ff|mixed [FRAMES [READ]]
  * Ends after FRAMES frames (0 or none: when DIR/quit exists, or after 60 s).
  * With READ = K it reads its window back from the X server after the swap
  * of frame K (XGetImage: what the window shows, inplace's image too; no GL
@@ -52,6 +53,14 @@ static const char* kVertex =
     "uniform mat4 mvp;\n"
     "varying vec3 v_colour;\n"
     "void main() { v_colour = colour; gl_Position = mvp * vec4(position, 1.0); }\n";
+static const char* kVertexSplit =
+    "#version 120\n"
+    "attribute vec3 position;\n"
+    "attribute vec3 colour;\n"
+    "uniform mat4 projection;\n"
+    "uniform mat4 modelview;\n"
+    "varying vec3 v_colour;\n"
+    "void main() { v_colour = colour; gl_Position = projection * (modelview * vec4(position, 1.0)); }\n";
 static const char* kFragment =
     "#version 120\n"
     "varying vec3 v_colour;\n"
@@ -124,9 +133,9 @@ static void rotation(float* m, float degrees, float x, float y, float z) {
   m[15] = 1;
 }
 
-/* The frame's model-view-projection: the same as the fixed-function path's. */
-static void cubeMvp(float* mvp, int frame) {
-  float p[16], t[16], rx[16], ry[16];
+/* The frame's projection and model-view: the same as the fixed-function path's. */
+static void cubeMatrices(float* p, float* mv, int frame) {
+  float t[16], rx[16], ry[16];
   const float aspect = (float)WIN_W / (float)WIN_H;
   frustum(p, -aspect, aspect, -1, 1, 2, 20);
   rotation(rx, 25, 1, 0, 0);
@@ -134,9 +143,8 @@ static void cubeMvp(float* mvp, int frame) {
   memset(t, 0, sizeof t);
   t[0] = t[5] = t[10] = t[15] = 1;
   t[14] = -5.5f;
-  mul(mvp, p, t);
-  mul(mvp, mvp, rx);
-  mul(mvp, mvp, ry);
+  mul(mv, t, rx);
+  mul(mv, mv, ry);
 }
 
 static GLuint compile(GLenum kind, const char* source) {
@@ -154,9 +162,9 @@ static GLuint compile(GLenum kind, const char* source) {
   return s;
 }
 
-static GLuint program(int geometry) {
+static GLuint program(int geometry, int split) {
   GLuint p = glCreateProgram();
-  glAttachShader(p, compile(GL_VERTEX_SHADER, geometry ? kVertex150 : kVertex));
+  glAttachShader(p, compile(GL_VERTEX_SHADER, geometry ? kVertex150 : split ? kVertexSplit : kVertex));
   if (geometry) glAttachShader(p, compile(GL_GEOMETRY_SHADER, kGeometry));
   glAttachShader(p, compile(GL_FRAGMENT_SHADER, geometry ? kFragment150 : kFragment));
   glBindAttribLocation(p, 0, "position");
@@ -191,9 +199,17 @@ static GLuint cubeBuffer(void) {
   return b;
 }
 
-static void drawGlsl(GLuint prog, GLuint buffer, const float* mvp, int count) {
+/* With split, p and mv go to their own uniforms, else their product to mvp. */
+static void drawGlsl(GLuint prog, GLuint buffer, const float* p, const float* mv, int split, int count) {
   glUseProgram(prog);
-  glUniformMatrix4fv(glGetUniformLocation(prog, "mvp"), 1, GL_FALSE, mvp);
+  if (split) {
+    glUniformMatrix4fv(glGetUniformLocation(prog, "projection"), 1, GL_FALSE, p);
+    glUniformMatrix4fv(glGetUniformLocation(prog, "modelview"), 1, GL_FALSE, mv);
+  } else {
+    float mvp[16];
+    mul(mvp, p, mv);
+    glUniformMatrix4fv(glGetUniformLocation(prog, "mvp"), 1, GL_FALSE, mvp);
+  }
   glBindBuffer(GL_ARRAY_BUFFER, buffer);
   glEnableVertexAttribArray(0);
   glEnableVertexAttribArray(1);
@@ -245,7 +261,7 @@ static Bool isMapNotify(Display* dpy, XEvent* ev, XPointer arg) {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    fprintf(stderr, "usage: app_glsl DIR glsl|gs|ff|mixed [FRAMES [READ]]\n");
+    fprintf(stderr, "usage: app_glsl DIR glsl|split|gs|ff|mixed [FRAMES [READ]]\n");
     return 2;
   }
   const char* dir = argv[1];
@@ -280,13 +296,13 @@ int main(int argc, char** argv) {
     fprintf(stderr, "app_glsl: cannot create or bind a GLX context\n");
     return 1;
   }
-  const int gs = !strcmp(mode, "gs");
-  const GLuint prog = program(gs);
+  const int gs = !strcmp(mode, "gs"), split = !strcmp(mode, "split");
+  const GLuint prog = program(gs, split);
   const GLuint buffer = cubeBuffer();
   glEnable(GL_DEPTH_TEST);
   glClearColor(0.1f, 0.15f, 0.35f, 1.0f);
   glViewport(0, 0, WIN_W, WIN_H);
-  const int glsl = !strcmp(mode, "glsl") || gs, mixed = !strcmp(mode, "mixed");
+  const int glsl = !strcmp(mode, "glsl") || gs || split, mixed = !strcmp(mode, "mixed");
   const double start = now();
   for (int frame = 0; frames > 0 ? frame < frames : now() - start < 60.0; ++frame) {
     while (XPending(dpy)) {
@@ -295,17 +311,18 @@ int main(int argc, char** argv) {
     }
     if (frames <= 0 && exists(dir, "quit")) break;
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    float mvp[16];
-    cubeMvp(mvp, frame);
+    float p[16], mv[16];
+    cubeMatrices(p, mv, frame);
     const int use_glsl = glsl && !(frames <= 0 && exists(dir, "to-ff") && !exists(dir, "to-glsl"));
     if (use_glsl) {
-      drawGlsl(prog, buffer, mvp, 36);
+      drawGlsl(prog, buffer, p, mv, split, 36);
     } else {
       drawFixed(frame);
       if (mixed) {
         /* A quad (the cube's first face, 6 vertices) scaled into the lower left. */
         const float small[16] = {0.15f, 0, 0, 0, 0, 0.15f, 0, 0, 0, 0, 0.15f, 0, -0.8f, -0.75f, 0, 1};
-        drawGlsl(prog, buffer, small, 6);
+        const float identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+        drawGlsl(prog, buffer, identity, small, 0, 6);
       }
     }
     glXSwapBuffers(dpy, win);

@@ -108,9 +108,11 @@ restyle_e2e_test(restyle_skip_e2e_tests TIMEOUT 90 SOURCES skip_e2e_test.cpp
   LIBS nlohmann_json::nlohmann_json
   DEPENDS restyle-demo app_skip_read)
 
-# Never blank (empty_e2e_test.cpp): app_glsl's GLSL frames under headless
-# (images written, stats marked empty), inplace (the program's own pixels
-# and errors) and capture/info (the counts kept).
-restyle_e2e_test(restyle_empty_e2e_tests TIMEOUT 120 SOURCES empty_e2e_test.cpp
+# GLSL programs (glsl_e2e_test.cpp): app_glsl captured after its vertex
+# stage (positions against a CPU reference, the same scene drawn the
+# fixed-function way), and never blank with a program restyle does not
+# capture: headless (images written, stats marked empty), inplace (the
+# program's own pixels and errors), capture/info (the counts kept).
+restyle_e2e_test(restyle_glsl_e2e_tests TIMEOUT 120 SOURCES glsl_e2e_test.cpp
   LIBS restyle_scene nlohmann_json::nlohmann_json
   DEPENDS app_glsl)

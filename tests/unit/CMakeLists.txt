@@ -7,7 +7,7 @@ target_link_libraries(restyle_unit_tests PRIVATE restyle_scene restyle_warnings 
 gtest_discover_tests(restyle_unit_tests PROPERTIES ENVIRONMENT "${RESTYLE_TEST_ENV}")
 
 # The state mirror, fed by hand, with a fake sink in place of the layer.
-add_executable(restyle_mirror_tests mirror_test.cpp fake_sink.cpp)
+add_executable(restyle_mirror_tests mirror_test.cpp camera_test.cpp fake_sink.cpp)
 target_link_libraries(restyle_mirror_tests PRIVATE restyle_mirror restyle_warnings GTest::gtest_main)
 gtest_discover_tests(restyle_mirror_tests PROPERTIES ENVIRONMENT "${RESTYLE_TEST_ENV}")
 

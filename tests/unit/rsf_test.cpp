@@ -182,6 +182,7 @@ Stream sampleStream() {
   lines.transform = 1;
   lines.state = 0;
   lines.source = {SourceKind::BufferObject, 12, 0xfffffffeu};
+  lines.eye_space = EyeSpace::Fit;
 
   Batch points;
   points.primitive = Primitive::Points;
@@ -193,6 +194,7 @@ Stream sampleStream() {
   points.transform = 1;
   points.state = 1;
   points.source = {SourceKind::ClientArray, 0, 0};
+  points.eye_space = EyeSpace::Uniform;
 
   s.batches = {tri, lines, points};
   return s;
@@ -219,17 +221,20 @@ std::vector<uint8_t> captureBytes(const std::vector<Stream>& frames, uint32_t ve
   return out;
 }
 
-// A version 1 file made by hand from a version 2 one: the version field set
-// to 1 and each frame header's clear colour and flag (20 bytes) cut out. Does
-// not use the writer's version 1 mode, so it checks it.
+// A version 1 file made by hand from a version 3 one: the version field set
+// to 1, each frame header's clear colour, flag and draws not captured (48
+// bytes) cut out and the batches' eye space zeroed. Does not use the
+// writer's version 1 mode, so it checks it.
 std::vector<uint8_t> asVersion1(const std::vector<uint8_t>& v2, const std::vector<Stream>& frames) {
   std::vector<uint8_t> out(v2.begin(), v2.begin() + kFileHeader);
   const uint32_t one = 1;
   std::memcpy(out.data() + 8, &one, 4);
   size_t at = kFileHeader;
   for (const Stream& s : frames) {
+    const size_t start = out.size();
     out.insert(out.end(), v2.begin() + at, v2.begin() + at + kFClearColor);
     out.insert(out.end(), v2.begin() + at + kFCounts, v2.begin() + at + frameBytes(s));
+    for (size_t b = 0; b < s.batches.size(); ++b) out[start + kFrameHeaderV1 + b * kBatchBytes + 2] = 0;  // eye space
     at += frameBytes(s);
   }
   EXPECT_EQ(at, v2.size());
@@ -244,8 +249,10 @@ std::vector<uint8_t> asVersion2(const std::vector<uint8_t>& v3, const std::vecto
   std::memcpy(out.data() + 8, &two, 4);
   size_t at = kFileHeader;
   for (const Stream& s : frames) {
+    const size_t start = out.size();
     out.insert(out.end(), v3.begin() + at, v3.begin() + at + kFNotCaptured);
     out.insert(out.end(), v3.begin() + at + kFCounts, v3.begin() + at + frameBytes(s));
+    for (size_t b = 0; b < s.batches.size(); ++b) out[start + kFrameHeaderV2 + b * kBatchBytes + 2] = 0;  // eye space
     at += frameBytes(s);
   }
   EXPECT_EQ(at, v3.size());
@@ -269,6 +276,7 @@ constexpr size_t kFrame0 = kFileHeader;
 constexpr size_t kFrame0Batches = kFrame0 + kFrameHeader;
 size_t batchField(size_t batch, size_t field_offset) { return kFrame0Batches + batch * kBatchBytes + field_offset; }
 // Offsets inside a serialized batch.
+constexpr size_t kBEyeSpace = 2;  // the first padding byte, from version 3
 constexpr size_t kBPrim = 0, kBKind = 1, kBAttribs = 8, kBVertexCount = 12, kBIndexCount = 16, kBDataOffset = 20,
                  kBIndexOffset = 28, kBTransform = 36, kBState = 40, kBSourceId = 44, kBSourceVersion = 48;
 size_t frame0Indices() {
@@ -303,6 +311,7 @@ void expectSameStream(const Stream& want, const Stream& got) {
     const Batch& g = got.batches[i];
     EXPECT_EQ(g.primitive, w.primitive);
     EXPECT_EQ(g.attribs, w.attribs);
+    EXPECT_EQ(g.eye_space, w.eye_space);
     EXPECT_EQ(g.vertex_count, w.vertex_count);
     EXPECT_EQ(g.index_count, w.index_count);
     EXPECT_EQ(g.data_offset, w.data_offset);
@@ -411,7 +420,10 @@ TEST_F(RsfFile, FileLayout) {
   EXPECT_EQ(peek<uint32_t>(bytes, frame1 + kFCleared), 0u);  // the empty frame was not cleared
   EXPECT_EQ(bytes[batchField(1, kBPrim)], uint8_t(Primitive::Lines));
   EXPECT_EQ(bytes[batchField(1, kBKind)], uint8_t(SourceKind::BufferObject));
-  for (size_t i = 2; i < 8; ++i) EXPECT_EQ(bytes[batchField(1, i)], 0) << "pad byte " << i;
+  EXPECT_EQ(bytes[batchField(0, kBEyeSpace)], uint8_t(EyeSpace::FixedFunction));
+  EXPECT_EQ(bytes[batchField(1, kBEyeSpace)], uint8_t(EyeSpace::Fit));
+  EXPECT_EQ(bytes[batchField(2, kBEyeSpace)], uint8_t(EyeSpace::Uniform));
+  for (size_t i = 3; i < 8; ++i) EXPECT_EQ(bytes[batchField(1, i)], 0) << "pad byte " << i;
   EXPECT_EQ(peek<uint32_t>(bytes, batchField(0, kBAttribs)), kAttribNormal | kAttribColor);
   EXPECT_EQ(peek<uint32_t>(bytes, batchField(1, kBVertexCount)), 3u);
   EXPECT_EQ(peek<uint32_t>(bytes, batchField(1, kBIndexCount)), 4u);
@@ -670,6 +682,7 @@ TEST(RsfRefuse, FlippedBatchFields) {
   expectRefused(flipped(batchField(0, kBVertexCount), 0x04), "batch 0: index 0 past the batch's vertices");  // 4 -> 0
   expectRefused(flipped(batchField(0, kBPrim), 0x04), "unknown primitive kind 6");
   expectRefused(flipped(batchField(1, kBKind), 0x04), "unknown source kind 6");
+  expectRefused(flipped(batchField(1, kBEyeSpace), 0x08), "unknown eye space 10");
   expectRefused(flipped(kFrame0, 0x01), "missing frame tag");
   expectRefused(flipped(kFrame0 + kFEnd, 0x08), "unknown frame end reason 9");
   // The reason names the frame and where it starts.
@@ -793,6 +806,7 @@ TEST(RsfVersion2, LoadsWithNoDrawsNotCaptured) {
     SCOPED_TRACE("frame " + std::to_string(i));
     Stream want = frames[i];
     want.not_captured = {};
+    for (Batch& b : want.batches) b.eye_space = EyeSpace::FixedFunction;
     expectSameStream(want, got[i]);
   }
   // The writer's version 2 mode gives the same bytes (dropping the counts).
@@ -823,6 +837,7 @@ TEST(RsfVersion1, LoadsWithNoClearColor) {
     want.clear_color = {0, 0, 0, 0};
     want.cleared = false;
     want.not_captured = {};
+    for (Batch& b : want.batches) b.eye_space = EyeSpace::FixedFunction;
     expectSameStream(want, got[i]);
     EXPECT_EQ(validate(got[i]), "");
   }

@@ -57,7 +57,7 @@ std::string hashLine(const std::string& out) {
   return "";
 }
 
-class EmptyE2E : public ::testing::Test {
+class GlslE2E : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { x_.start(); }
   static void TearDownTestSuite() { x_.stop(); }
@@ -90,9 +90,9 @@ class EmptyE2E : public ::testing::Test {
   static SuiteXvfb x_;
   TempDir tmp_;
 };
-SuiteXvfb EmptyE2E::x_;
+SuiteXvfb GlslE2E::x_;
 
-TEST_F(EmptyE2E, HeadlessWritesEveryImageAndMarksTheEmptyFrames) {
+TEST_F(GlslE2E, HeadlessWritesEveryImageAndMarksTheEmptyFrames) {
   const std::string out = tmp_.file("out"), stats = tmp_.file("s.jsonl");
   const ProcResult r = restyled({"--present", "headless", "--style", "toon", "--frames", "5", "--out", out, "--stats",
                                  stats, "--validate"},
@@ -118,7 +118,7 @@ TEST_F(EmptyE2E, HeadlessWritesEveryImageAndMarksTheEmptyFrames) {
   EXPECT_EQ(r.err.find("validation"), std::string::npos) << r.err;
 }
 
-TEST_F(EmptyE2E, GlslAndFixedFunctionDrawsOfOneFrameAreBothStyled) {
+TEST_F(GlslE2E, GlslAndFixedFunctionDrawsOfOneFrameAreBothStyled) {
   const std::string stats = tmp_.file("s.jsonl");
   const ProcResult r = restyled({"--present", "headless", "--style", "toon", "--frames", "3", "--out", tmp_.file("o"),
                                  "--stats", stats, "--validate"},
@@ -137,7 +137,7 @@ TEST_F(EmptyE2E, GlslAndFixedFunctionDrawsOfOneFrameAreBothStyled) {
   EXPECT_EQ(r.err.find("validation"), std::string::npos) << r.err;
 }
 
-TEST_F(EmptyE2E, InplaceLeavesTheProgramsImageAsItDrewIt) {
+TEST_F(GlslE2E, InplaceLeavesTheProgramsImageAsItDrewIt) {
   // Frame 40 is read back: past --skip-app-draws' warm-up, which never
   // engages while restyle's image is not the one seen.
   const ProcResult native = run(app("gs", 42, 40), env(), kTimeout);
@@ -162,8 +162,11 @@ TEST_F(EmptyE2E, InplaceLeavesTheProgramsImageAsItDrewIt) {
   }
 }
 
-// app_glsl's model-view-projection of a frame (its cubeMvp), column-major.
-std::array<double, 16> mvpOf(int frame) {
+// app_glsl's projection (p) and model-view (mv) of a frame (its cubeMatrices), column-major.
+struct Matrices {
+  std::array<double, 16> p, mv;
+};
+Matrices matricesOf(int frame) {
   auto mul = [](const std::array<double, 16>& a, const std::array<double, 16>& b) {
     std::array<double, 16> r{};
     for (int c = 0; c < 4; ++c)
@@ -179,59 +182,107 @@ std::array<double, 16> mvpOf(int frame) {
                                   0, 0, 0, 1};
   };
   const double aspect = 300.0 / 200.0, n = 2, f = 20;
-  std::array<double, 16> p{};
-  p[0] = 2 * n / (2 * aspect);
-  p[5] = 2 * n / 2;
-  p[10] = -(f + n) / (f - n);
-  p[11] = -1;
-  p[14] = -2 * f * n / (f - n);
-  std::array<double, 16> t{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, -5.5, 1};
-  return mul(mul(mul(p, t), rotation(25, 1, 0, 0)), rotation(2.0 * frame, 0, 1, 0));
+  Matrices m;
+  m.p = {};
+  m.p[0] = 2 * n / (2 * aspect);
+  m.p[5] = 2 * n / 2;
+  m.p[10] = -(f + n) / (f - n);
+  m.p[11] = -1;
+  m.p[14] = -2 * f * n / (f - n);
+  const std::array<double, 16> t{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, -5.5, 1};
+  m.mv = mul(mul(t, rotation(25, 1, 0, 0)), rotation(2.0 * frame, 0, 1, 0));
+  return m;
 }
 
-TEST_F(EmptyE2E, CapturedPositionsAreTheProgramsClipPositions) {
-  const std::string rsf = tmp_.file("c.rsf");
-  const ProcResult r = run({cliPath(), "capture", "-o", rsf, "--frames", "2", "--", binPath("app_glsl"), tmp_.path(),
-                            "glsl", "40"},
-                           env(), kTimeout);
-  ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
-  std::vector<scene::Stream> frames;
-  std::string error;
-  ASSERT_TRUE(scene::loadCapture(rsf, frames, error)) << error;
-  ASSERT_EQ(frames.size(), 2u);
-  // The cube's 36 vertices (two triangles a face, app_glsl's cubeBuffer).
+std::array<double, 4> transformed(const std::array<double, 16>& m, const std::array<double, 4>& v) {
+  std::array<double, 4> r{};
+  for (int row = 0; row < 4; ++row)
+    for (int k = 0; k < 4; ++k) r[row] += m[k * 4 + row] * v[k];
+  return r;
+}
+
+// The mvp and the split modes: the captured positions through the
+// projection restyle found are the clip positions the CPU computes; where
+// the projection is a uniform (split), they are the eye positions too.
+TEST_F(GlslE2E, CapturedPositionsAreTheProgramsClipPositions) {
   static const float kCorners[8][3] = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1},
                                        {-1, -1, 1},  {1, -1, 1},  {1, 1, 1},  {-1, 1, 1}};
   static const int kFaces[6][4] = {{4, 5, 6, 7}, {1, 0, 3, 2}, {5, 1, 2, 6}, {0, 4, 7, 3}, {7, 6, 2, 3}, {0, 1, 5, 4}};
   static const int kTri[6] = {0, 1, 2, 0, 2, 3};
-  for (const scene::Stream& s : frames) {
-    SCOPED_TRACE("frame " + std::to_string(s.frame));
-    EXPECT_EQ(s.not_captured.total(), 0u);
-    ASSERT_EQ(s.batches.size(), 1u);
-    const scene::Batch& b = s.batches[0];
-    ASSERT_EQ(b.vertex_count, 36u);
-    ASSERT_EQ(b.index_count, 36u);
-    const scene::Transform& t = s.transforms[b.transform];
-    EXPECT_EQ(t.modelview, (std::array<float, 16>{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}));
-    const auto mvp = mvpOf(int(s.frame));
-    double worst = 0;
-    for (uint32_t v = 0; v < 36; ++v) {
-      const float* corner = kCorners[kFaces[v / 6][kTri[v % 6]]];
-      const float* eye = s.vertices(b) + 4 * v;
-      for (int row = 0; row < 4; ++row) {
-        double want = mvp[12 + row], got = 0;
-        for (int k = 0; k < 3; ++k) want += mvp[k * 4 + row] * corner[k];
-        for (int k = 0; k < 4; ++k) got += double(t.projection[k * 4 + row]) * eye[k];
-        worst = std::max(worst, std::fabs(got - want) / std::max(1.0, std::fabs(want)));
+  for (const char* mode : {"glsl", "split"}) {
+    SCOPED_TRACE(mode);
+    const bool split = std::string(mode) == "split";
+    const std::string rsf = tmp_.file(std::string(mode) + ".rsf");
+    const ProcResult r = run({cliPath(), "capture", "-o", rsf, "--frames", "2", "--", binPath("app_glsl"),
+                              tmp_.path(), mode, "40"},
+                             env(), kTimeout);
+    ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
+    std::vector<scene::Stream> frames;
+    std::string error;
+    ASSERT_TRUE(scene::loadCapture(rsf, frames, error)) << error;
+    ASSERT_EQ(frames.size(), 2u);
+    for (const scene::Stream& s : frames) {
+      SCOPED_TRACE("frame " + std::to_string(s.frame));
+      EXPECT_EQ(s.not_captured.total(), 0u);
+      ASSERT_EQ(s.batches.size(), 1u);
+      const scene::Batch& b = s.batches[0];
+      EXPECT_EQ(b.eye_space, split ? scene::EyeSpace::Uniform : scene::EyeSpace::Fit);
+      ASSERT_EQ(b.vertex_count, 36u);
+      ASSERT_EQ(b.index_count, 36u);
+      const scene::Transform& t = s.transforms[b.transform];
+      EXPECT_EQ(t.modelview, (std::array<float, 16>{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}));
+      const Matrices m = matricesOf(int(s.frame));
+      std::array<double, 16> projection;
+      for (int i = 0; i < 16; ++i) projection[size_t(i)] = t.projection[size_t(i)];
+      double worst_clip = 0, worst_eye = 0;
+      for (uint32_t v = 0; v < 36; ++v) {
+        const float* c = kCorners[kFaces[v / 6][kTri[v % 6]]];
+        const std::array<double, 4> eye_want = transformed(m.mv, {c[0], c[1], c[2], 1});
+        const std::array<double, 4> clip_want = transformed(m.p, eye_want);
+        const float* e = s.vertices(b) + 4 * v;
+        const std::array<double, 4> eye{e[0], e[1], e[2], e[3]};
+        const std::array<double, 4> clip = transformed(projection, eye);
+        for (int k = 0; k < 4; ++k) {
+          worst_clip = std::max(worst_clip, std::fabs(clip[k] - clip_want[k]) / std::max(1.0, std::fabs(clip_want[k])));
+          worst_eye = std::max(worst_eye, std::fabs(eye[k] - eye_want[k]) / std::max(1.0, std::fabs(eye_want[k])));
+        }
       }
+      EXPECT_LT(worst_clip, 1e-5) << "the captured positions through the found projection against the CPU's";
+      if (split) {
+        EXPECT_LT(worst_eye, 1e-5) << "the eye positions against the CPU's";
+      }
+      // The draw's own connectivity: each triangle's vertices in the program's order.
+      for (uint32_t i = 0; i < 36; ++i) EXPECT_EQ(s.batchIndices(b)[i], i);
     }
-    EXPECT_LT(worst, 1e-5) << "the captured positions through the found projection against the CPU's";
-    // The draw's own connectivity: each triangle's vertices in the program's order.
-    for (uint32_t i = 0; i < 36; ++i) EXPECT_EQ(s.batchIndices(b)[i], i);
   }
 }
 
-TEST_F(EmptyE2E, CapturesKeepTheCountsAndInfoReportsThem) {
+// One scene drawn both ways: the same locations, edges, silhouettes and
+// creases (the eye space of the mvp mode is fitted with an assumed field of
+// view: its creases are still the cube's twelve).
+TEST_F(GlslE2E, OneSceneDrawnBothWaysGivesTheSameScene) {
+  std::vector<nlohmann::json> got;
+  for (const char* mode : {"ff", "split", "glsl"}) {
+    const std::string rsf = tmp_.file(std::string(mode) + ".rsf");
+    const ProcResult r = run({cliPath(), "capture", "-o", rsf, "--frames", "1", "--", binPath("app_glsl"),
+                              tmp_.path(), mode, "40"},
+                             env(), kTimeout);
+    ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
+    const ProcResult info = run({cliPath(), "info", "--json", rsf}, testEnvironment(), kTimeout);
+    ASSERT_TRUE(info.ok()) << info.err;
+    const auto j = nlohmann::json::parse(info.out, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << info.out;
+    got.push_back(j["frames"][0]);
+  }
+  for (const char* key : {"locations", "triangles", "edges", "boundary", "silhouettes", "creases"})
+    for (size_t i = 1; i < got.size(); ++i) EXPECT_EQ(got[i][key], got[0][key]) << key << " of mode " << i;
+  EXPECT_EQ(got[0]["locations"], 8);
+  EXPECT_EQ(got[0]["creases"], 12);
+  EXPECT_EQ(got[1]["eye_space"], (nlohmann::json{{"uniform", 1}}));
+  EXPECT_EQ(got[2]["eye_space"], (nlohmann::json{{"fit", 1}}));
+}
+
+TEST_F(GlslE2E, CapturesKeepTheCountsAndInfoReportsThem) {
   const std::string rsf = tmp_.file("c.rsf");
   const ProcResult r = run({cliPath(), "capture", "-o", rsf, "--frames", "2", "--", binPath("app_glsl"), tmp_.path(),
                             "gs", "40"},
