@@ -170,15 +170,16 @@ class Context {
   // and not executed.
   void unrecordedDraws(uint32_t draws, uint64_t vertices);
   bool inBegin() const { return in_begin_; }
-  // A draw captured after its vertex stage (glsl/capture.h): positions
-  // (x y z 1, in the eye space of `projection`; the modelview is the
-  // identity) of the vertices lo .. lo + npositions - 1, and the draw's
-  // elements (vertex numbers in that range), decomposed by mode; with
-  // has_restart, elements equal to restart split the runs (primitive
-  // restart). Elements out of the range are an error: nothing is recorded.
-  void drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t count, uint32_t lo, const float* positions,
-                    uint32_t npositions, const std::array<float, 16>& projection, scene::EyeSpace eye_space,
-                    bool has_restart, uint32_t restart);
+  // A draw captured after its vertex stage (glsl/capture.h): the vertices
+  // lo .. lo + nvertices - 1, interleaved in scene::layoutOf(attribs), their
+  // positions (x y z 1) in the eye space of `projection` (the modelview is
+  // the identity), and the draw's elements (vertex numbers in that range),
+  // decomposed by mode; with has_restart, elements equal to restart split
+  // the runs (primitive restart). Elements out of the range are an error:
+  // nothing is recorded.
+  void drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t count, uint32_t lo, const float* vertices,
+                    uint32_t nvertices, uint32_t attribs, const std::array<float, 16>& projection,
+                    scene::EyeSpace eye_space, bool has_restart, uint32_t restart);
   // The reason draws made now cannot be recorded (a shader stage, or
   // RESTYLE_FAULT=refuse-draws), if there is one.
   bool stageReason(scene::NotCaptured& why) const;

@@ -6,11 +6,12 @@
 namespace restyle::intercept {
 
 void Context::drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t count, uint32_t lo,
-                           const float* positions, uint32_t npositions, const std::array<float, 16>& projection,
-                           scene::EyeSpace eye_space, bool has_restart, uint32_t restart) {
-  if (!isPrimitiveMode(mode) || npositions == 0) return;
+                           const float* vertices, uint32_t nvertices, uint32_t attribs,
+                           const std::array<float, 16>& projection, scene::EyeSpace eye_space, bool has_restart,
+                           uint32_t restart) {
+  if (!isPrimitiveMode(mode) || nvertices == 0 || (attribs & ~scene::kAttribAllMask)) return;
   for (uint32_t i = 0; i < count; ++i)
-    if ((!has_restart || elements[i] != restart) && (elements[i] < lo || elements[i] - lo >= npositions)) return;
+    if ((!has_restart || elements[i] != restart) && (elements[i] < lo || elements[i] - lo >= nvertices)) return;
   // Each run between restarts decomposes on its own, into local indices.
   std::vector<uint32_t>& out = scratch_indices_;
   std::vector<uint32_t>& run = scratch_remap_;
@@ -31,7 +32,7 @@ void Context::drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t cou
   t.depth_range = depth_range_;
   captured_transform_ = &t;
   captured_eye_space_ = eye_space;
-  emit(primitiveOf(mode), 0, positions, npositions, out.data(), uint32_t(out.size()),
+  emit(primitiveOf(mode), attribs, vertices, nvertices, out.data(), uint32_t(out.size()),
        {scene::SourceKind::ClientArray, 0, 0});
   captured_transform_ = nullptr;
   captured_eye_space_ = scene::EyeSpace::FixedFunction;

@@ -1,5 +1,6 @@
 #include "intercept/glsl/capture.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -37,6 +38,7 @@ struct Uniform {
 struct Shadow {
   GLuint program = 0;   // 0: none (why says)
   std::string why;
+  uint8_t colour = 0;   // components of the colour output captured after gl_Position (0, 3 or 4)
   std::vector<Uniform> uniforms;
   std::vector<std::pair<GLuint, GLuint>> blocks;  // (index in the program, index in the shadow)
   bool logged = false;
@@ -63,7 +65,7 @@ Global& global() {
 
 // Scratch arrays of the capturing thread.
 struct Scratch {
-  std::vector<float> clip;
+  std::vector<float> clip, vertices;
   std::vector<uint32_t> elements, instanced;
   std::vector<uint8_t> bytes;
   std::vector<Mat4> mat4s;
@@ -159,8 +161,62 @@ void matchUniforms(GLuint program, Shadow& sh) {
   }
 }
 
+// The vertex stage's colour output: a vec3 or vec4 output ("varying" or
+// "out") named like a colour ("color", "colour", "v_Color", ...), found in
+// the vertex shaders' source (the linked shadow has dropped the outputs
+// nothing reads); "" when there is none.
+std::string colourOutput(const std::vector<GLuint>& vertex_shaders, uint8_t& components) {
+  for (GLuint shader : vertex_shaders) {
+    GLint length = 0;
+    CALL(glGetShaderiv, (shader, GL_SHADER_SOURCE_LENGTH, &length));
+    if (length <= 0 || length > (1 << 20)) continue;
+    std::string src(size_t(length), '\0');
+    CALL(glGetShaderSource, (shader, length, nullptr, src.data()));
+    src.resize(std::strlen(src.c_str()));
+    // Declarations, a word at a time: [varying|out] [precision] vec3|vec4 NAME ;
+    std::vector<std::string> words;
+    std::string word;
+    for (char ch : src + " ") {
+      if (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_') {
+        word += ch;
+        continue;
+      }
+      if (!word.empty()) words.push_back(word);
+      word.clear();
+      if (ch == ';' || ch == '{' || ch == '}' || ch == '(' || ch == ')' || ch == '=' || ch == ',') words.push_back(std::string(1, ch));
+    }
+    for (size_t i = 0; i + 3 < words.size(); ++i) {
+      if (words[i] != "varying" && words[i] != "out") continue;
+      size_t t = i + 1;
+      if (words[t] == "highp" || words[t] == "mediump" || words[t] == "lowp") ++t;
+      if (t + 2 >= words.size() || (words[t] != "vec3" && words[t] != "vec4") || words[t + 2] != ";") continue;
+      std::string lower = words[t + 1];
+      for (char& ch : lower) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+      if (lower.find("color") == std::string::npos && lower.find("colour") == std::string::npos) continue;
+      components = words[t] == "vec3" ? 3 : 4;
+      return words[t + 1];
+    }
+  }
+  return "";
+}
+
+// Links the shadow with the transform-feedback varyings given; "" or why not.
+std::string linkShadow(GLuint shadow, const std::vector<const char*>& varyings) {
+  CALL(glTransformFeedbackVaryings, (shadow, GLsizei(varyings.size()), varyings.data(), GL_INTERLEAVED_ATTRIBS));
+  CALL(glLinkProgram, (shadow));
+  GLint ok = 0;
+  CALL(glGetProgramiv, (shadow, GL_LINK_STATUS, &ok));
+  if (ok) return "";
+  char info[512] = {0};
+  CALL(glGetProgramInfoLog, (shadow, GLsizei(sizeof info), nullptr, info));
+  for (char& ch : info)
+    if (ch == '\n') ch = ' ';
+  return std::string("its copy does not link: ") + info;
+}
+
 // Links the shadow of a program that linked: its vertex shader objects, its
-// attribute locations, gl_Position captured. GLES needs a fragment shader.
+// attribute locations, gl_Position captured, and its colour output where it
+// has one. GLES needs a fragment shader.
 void buildShadow(GLuint program, bool es, Shadow& sh) {
   GLint attached = 0;
   CALL(glGetProgramiv, (program, GL_ATTACHED_SHADERS, &attached));
@@ -178,7 +234,7 @@ void buildShadow(GLuint program, bool es, Shadow& sh) {
     return;
   }
   bool vertex = false;
-  std::vector<GLuint> ours;
+  std::vector<GLuint> ours, vertex_shaders;
   for (GLsizei i = 0; i < n; ++i) {
     GLint type = 0;
     CALL(glGetShaderiv, (shaders[size_t(i)], GL_SHADER_TYPE, &type));
@@ -188,6 +244,7 @@ void buildShadow(GLuint program, bool es, Shadow& sh) {
       vertex = vertex || type == GL_VERTEX_SHADER;
       CALL(glAttachShader, (sh.program, shaders[size_t(i)]));
       ours.push_back(shaders[size_t(i)]);
+      if (type == GL_VERTEX_SHADER) vertex_shaders.push_back(shaders[size_t(i)]);
     }
   }
   if (!vertex && sh.why.empty()) sh.why = "it has no vertex shader";
@@ -204,18 +261,10 @@ void buildShadow(GLuint program, bool es, Shadow& sh) {
       const GLint loc = REAL(glGetAttribLocation)(program, name.data());
       if (loc >= 0) CALL(glBindAttribLocation, (sh.program, GLuint(loc), name.data()));
     }
-    const char* varyings[] = {"gl_Position"};
-    CALL(glTransformFeedbackVaryings, (sh.program, 1, varyings, GL_INTERLEAVED_ATTRIBS));
-    CALL(glLinkProgram, (sh.program));
-    GLint ok = 0;
-    CALL(glGetProgramiv, (sh.program, GL_LINK_STATUS, &ok));
-    if (!ok) {
-      char info[512] = {0};
-      CALL(glGetProgramInfoLog, (sh.program, GLsizei(sizeof info), nullptr, info));
-      for (char& ch : info)
-        if (ch == '\n') ch = ' ';
-      sh.why = std::string("its copy does not link: ") + info;
-    }
+    uint8_t components = 0;
+    const std::string colour = colourOutput(vertex_shaders, components);
+    if (!colour.empty() && linkShadow(sh.program, {"gl_Position", colour.c_str()}).empty()) sh.colour = components;
+    else sh.why = linkShadow(sh.program, {"gl_Position"});
   }
   for (GLuint shader : ours) CALL(glDetachShader, (sh.program, shader));
   if (sh.why.empty()) matchUniforms(program, sh);
@@ -325,7 +374,7 @@ Shadow* usableShadow(Context* c, ContextState& cs) {
 bool drawShadow(Context* c, ContextState& cs, const Shadow& sh, uint32_t lo, uint32_t n, uint32_t instances,
                 std::vector<float>& clip, std::vector<Mat4>& mat4s) {
   const GLuint program = c->vertexStage().program;
-  const size_t bytes = size_t(n) * instances * 16;
+  const size_t bytes = size_t(n) * instances * (4 + sh.colour) * sizeof(float);
   if (!cs.feedback) CALL(glGenTransformFeedbacks, (1, &cs.feedback));
   if (!cs.buffer) CALL(glGenBuffers, (1, &cs.buffer));
   GLint bound = 0, generic = 0;
@@ -388,9 +437,24 @@ bool capture(Context* c, ContextState& cs, const Shadow& sh, uint32_t mode, cons
   GLint vp[4] = {0, 0, 1, 1};
   CALL(glGetIntegerv, (GL_VIEWPORT, vp));
   const uint32_t total = uint32_t(n * instances);
+  const uint32_t stride = 4 + sh.colour;
   const float aspect = vp[3] > 0 ? float(vp[2]) / float(vp[3]) : 1.0f;
-  const Camera cam = findCamera(s.mat4s, s.clip.data(), total, 4, aspect, assumedFov());
-  if (!toEye(cam.projection, s.clip.data(), total, 4)) return false;
+  const Camera cam = findCamera(s.mat4s, s.clip.data(), total, stride, aspect, assumedFov());
+  if (!toEye(cam.projection, s.clip.data(), total, stride)) return false;
+  // The batch's vertices: the position, and the colour (RGBA) where captured.
+  uint32_t attribs = 0;
+  const float* vertices = s.clip.data();
+  if (sh.colour) {
+    attribs = scene::kAttribColor;
+    s.vertices.resize(size_t(total) * 8);
+    for (uint32_t i = 0; i < total; ++i) {
+      const float* in = &s.clip[size_t(i) * stride];
+      float* out = &s.vertices[size_t(i) * 8];
+      std::memcpy(out, in, 4 * sizeof(float) + sh.colour * sizeof(float));
+      if (sh.colour == 3) out[7] = 1;
+    }
+    vertices = s.vertices.data();
+  }
   constexpr uint32_t kRestart = UINT32_MAX;
   const std::vector<uint32_t>* all = &elements;
   if (instances > 1) {
@@ -400,7 +464,7 @@ bool capture(Context* c, ContextState& cs, const Shadow& sh, uint32_t mode, cons
       for (uint32_t e : elements) s.instanced.push_back(e == kRestart ? e : e + uint32_t(k * n));
     all = &s.instanced;
   }
-  c->drawCaptured(mode, all->data(), uint32_t(all->size()), lo, s.clip.data(), total, cam.projection, cam.way, true,
+  c->drawCaptured(mode, all->data(), uint32_t(all->size()), lo, vertices, total, attribs, cam.projection, cam.way, true,
                   kRestart);
   return true;
 }

@@ -1,8 +1,8 @@
 // Capture after the vertex stage, as RenderDoc's post-VS data
 // (renderdoc/driver/gl/gl_postvs.cpp): each GLSL program the program links
 // gets a shadow copy, linked from the program's own vertex shader objects
-// with its attribute locations and gl_Position as a transform-feedback
-// varying; a draw made with the program current is drawn again with the
+// with its attribute locations and gl_Position (then its colour output,
+// where the vertex shader declares one) as transform-feedback varyings; a draw made with the program current is drawn again with the
 // shadow, the program's uniform values copied to it, the rasterizer
 // discarding, as GL_POINTS over the range of vertices it uses, into a
 // buffer of the layer's own; the clip positions read back and the

@@ -3,8 +3,9 @@
 //   - a draw through a GLSL program is captured after its vertex stage
 //     (intercept/glsl/capture.h): the captured positions, through the
 //     projection restyle found, are the program's clip positions as a CPU
-//     reference computes them; a GLSL and a fixed-function draw in one frame
-//     are both styled;
+//     reference computes them, with the colour output of the vertex shader;
+//     one scene drawn both ways is the same scene; a GLSL and a
+//     fixed-function draw in one frame are both styled;
 //   - never blank (intercept/empty.h), with a program restyle does not
 //     capture (a geometry shader): headless still writes every image, and
 //     each stats line says "empty": true with the reason and counts the
@@ -239,7 +240,7 @@ TEST_F(GlslE2E, CapturedPositionsAreTheProgramsClipPositions) {
         const float* c = kCorners[kFaces[v / 6][kTri[v % 6]]];
         const std::array<double, 4> eye_want = transformed(m.mv, {c[0], c[1], c[2], 1});
         const std::array<double, 4> clip_want = transformed(m.p, eye_want);
-        const float* e = s.vertices(b) + 4 * v;
+        const float* e = s.vertices(b) + size_t(scene::layoutOf(b.attribs).stride) * v;
         const std::array<double, 4> eye{e[0], e[1], e[2], e[3]};
         const std::array<double, 4> clip = transformed(projection, eye);
         for (int k = 0; k < 4; ++k) {
@@ -248,6 +249,15 @@ TEST_F(GlslE2E, CapturedPositionsAreTheProgramsClipPositions) {
         }
       }
       EXPECT_LT(worst_clip, 1e-5) << "the captured positions through the found projection against the CPU's";
+      // The colour output (v_colour) came along: each face's colour.
+      ASSERT_EQ(b.attribs, scene::kAttribColor);
+      static const float kColours[6][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0}, {1, 0, 1}, {0, 1, 1}};
+      for (uint32_t v = 0; v < 36; ++v) {
+        const float* col = s.vertices(b) + size_t(scene::layoutOf(b.attribs).stride) * v + 4;
+        EXPECT_EQ((std::array<float, 4>{col[0], col[1], col[2], col[3]}),
+                  (std::array<float, 4>{kColours[v / 6][0], kColours[v / 6][1], kColours[v / 6][2], 1}))
+            << "vertex " << v;
+      }
       if (split) {
         EXPECT_LT(worst_eye, 1e-5) << "the eye positions against the CPU's";
       }
