@@ -84,8 +84,9 @@ case "$cmd" in
     # Each fuzzer X_fuzz is built from tests/fuzz/X_fuzz.cpp, its corpus is
     # tests/fuzz/corpus/X; only the fuzzers are built, not the whole tree.
     arg=${1:-60}
-    if [[ "$arg" != replay && ! "$arg" =~ ^[0-9]+$ ]]; then
-      echo "x: fuzz takes SECONDS or 'replay', not '$arg'" >&2
+    # (libFuzzer takes -max_total_time=0 as no limit.)
+    if [[ "$arg" != replay && ! "$arg" =~ ^[1-9][0-9]*$ ]]; then
+      echo "x: fuzz takes SECONDS (at least 1) or 'replay', not '$arg'" >&2
       exit 2
     fi
     fuzzers=()
