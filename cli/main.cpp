@@ -57,12 +57,12 @@ The layer (librestyle.so) can also be preloaded by hand; it reads:
                              needs a compatibility-profile context. The RESTYLE_STYLE,
                              _SIZE, _MSAA, _EVERY, _DEVICE, _STATS settings apply to it too;
                              overlay: a borderless window of its own over each program
-                             window (GLX), following its moves and resizes, never taking
+                             window (GLX, or EGL on X11), following its moves and resizes, never taking
                              focus or clicks; keys F9/F10 next/previous style, F11 restyle
                              on/off, F12 capture the next frame to $XDG_RUNTIME_DIR (or
                              the working directory)/restyle-capture-N.rsf (or .glb,
-                             .gltf, .ply, .obj: RESTYLE_F12_FORMAT). Without a
-                             GLX window it logs why and passes the program through
+                             .gltf, .ply, .obj: RESTYLE_F12_FORMAT). Without such
+                             a window it logs why and passes the program through
   RESTYLE_STYLE=FILE         the style file, for every mode but passthrough (default passthrough)
   RESTYLE_OUT=DIR            headless: where the images go (restyle-out)
   RESTYLE_STATS=FILE         one JSON line of statistics per image drawn

@@ -56,6 +56,7 @@ Global* g = nullptr;
 thread_local Context* t_current = nullptr;
 thread_local bool t_released = false;  // the thread made "no context" current
 thread_local void* t_swap_display = nullptr;  // the glXSwapBuffers in progress on this thread
+thread_local const char* t_swap_display_name = nullptr;  // its display's name, where there is no Display*
 thread_local unsigned long t_swap_drawable = 0;
 
 // Programs that only start other programs: the layer stays inert in them
@@ -397,6 +398,8 @@ FrameTarget currentTarget() {
     using DisplayStringFn = char* (*)(void*);
     static const auto display_string = reinterpret_cast<DisplayStringFn>(realDlsym(RTLD_DEFAULT, "XDisplayString"));
     if (const char* name = display_string ? display_string(t_swap_display) : nullptr) target.display_name = name;
+  } else if (t_swap_display_name) {
+    target.display_name = t_swap_display_name;
   }
   return target;
 }
@@ -442,8 +445,9 @@ void submitFrame(scene::Stream& stream, bool dropped) {
   }
 }
 
-void setSwapTarget(void* display, unsigned long drawable) {
+void setSwapTarget(void* display, unsigned long drawable, const char* display_name) {
   t_swap_display = display;
+  t_swap_display_name = display_name;
   t_swap_drawable = drawable ? xWindowOf(drawable) : 0;
 }
 

@@ -54,9 +54,11 @@ void submitFrame(scene::Stream& stream, bool dropped);
 // swap): the presenter learns the window those frames are shown on.
 void swapEndedNoFrame();
 
-// The GLX display and drawable a swap in progress on this thread swaps (set
-// by the glXSwapBuffers hook before the frame ends, cleared after).
-void setSwapTarget(void* display, unsigned long drawable);
+// The X display and drawable a swap in progress on this thread swaps (set
+// by the glXSwapBuffers and eglSwapBuffers hooks before the frame ends,
+// cleared after). display_name: the display's name when there is no
+// Display* to ask (EGL_DEFAULT_DISPLAY); may be null.
+void setSwapTarget(void* display, unsigned long drawable, const char* display_name = nullptr);
 
 // GLXWindows (glXCreateWindow) and the X windows they draw into, so that
 // the overlay follows the X window. xWindowOf returns drawable itself when

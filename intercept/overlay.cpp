@@ -320,12 +320,12 @@ void pollEvents(Overlay& o) {
 // The overlay for this frame's target, opened on first use; null with a
 // reason when there can be none.
 Overlay* overlayFor(const FrameTarget& t, std::string& error) {
-  if (t.api != uint8_t(Context::Api::Glx) || !t.display || !t.drawable) {
-    error = t.api == uint8_t(Context::Api::Glx)
-                ? "the frame did not end at a glXSwapBuffers of a window"
-                : "the overlay needs a GLX window (this frame came from " +
-                      std::string(t.api == uint8_t(Context::Api::OSMesa) ? "OSMesa" :
-                                  t.api == uint8_t(Context::Api::Egl) ? "EGL" : "an unknown API") + ")";
+  const bool glx = t.api == uint8_t(Context::Api::Glx), egl = t.api == uint8_t(Context::Api::Egl);
+  if (!(glx || egl) || !t.drawable) {
+    error = glx   ? "the frame did not end at a glXSwapBuffers of a window"
+            : egl ? "the frame did not end at an eglSwapBuffers of an X11 window surface"
+                  : "the overlay needs a GLX or EGL window on X11 (this frame came from " +
+                        std::string(t.api == uint8_t(Context::Api::OSMesa) ? "OSMesa" : "an unknown API") + ")";
     return nullptr;
   }
   // The name the program opened its display with, read when the frame

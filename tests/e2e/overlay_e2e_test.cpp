@@ -590,6 +590,32 @@ TEST_F(OverlayE2E, AGlslProgramIsStyledOverItsWindow) {
   EXPECT_EQ(validationLines(c.err()), "") << "Vulkan validation messages";
 }
 
+// An OpenGL ES program drawing through EGL on X11 (Mesa's es2gears_x11,
+// GLSL programs): its window gets the overlay, with its gears captured
+// after their vertex shader.
+TEST_F(OverlayE2E, AnEglWindowGetsTheOverlay) {
+  const std::string gears = findInPath("es2gears_x11");
+  if (gears.empty()) GTEST_SKIP() << "es2gears_x11 is not installed (mesa-utils-extra)";
+  Child c;
+  ASSERT_TRUE(c.start({cliPath(), "run", "--style", "toon", "--validate", "--", gears}, env(), tmp_.path()));
+  Window app = 0;
+  ASSERT_TRUE(waitFor("es2gears' window", [&](const Screen&, std::string&) { return (app = findWindow("es2gears")) != 0; }))
+      << c.err();
+  Rect rect;
+  bool viewable = false;
+  ASSERT_TRUE(waitFor("es2gears' window mapped", [&](const Screen&, std::string&) {
+    return placeOf(app, rect, viewable) && viewable;
+  })) << c.err();
+  // Toon: the gears' colours with dark outlines on white (es2gears' own frame is black).
+  ASSERT_TRUE(waitForOverlay(app, rect, [](const Look& l) { return l.white > 0.3 && l.dark > 0.005; })) << c.err();
+  c.stop(5.0);
+  const std::string err = c.err();
+  EXPECT_NE(err.find("restyle: overlay: style toon on "), std::string::npos) << err;
+  EXPECT_EQ(err.find("passing the program's rendering through"), std::string::npos) << err;
+  EXPECT_EQ(err.find("not captured"), std::string::npos) << err;
+  EXPECT_EQ(validationLines(err), "") << "Vulkan validation messages";
+}
+
 TEST_F(OverlayE2E, WithoutAGlxWindowTheProgramIsPassedThrough) {
   // app_immediate draws with OSMesa: no window to cover.
   const ProcResult native = run({binPath("app_immediate"), tmp_.file("native.ppm")}, testEnvironment(), kTimeout);
@@ -598,7 +624,7 @@ TEST_F(OverlayE2E, WithoutAGlxWindowTheProgramIsPassedThrough) {
                             tmp_.file("overlay.ppm")},
                            env(), kTimeout);
   ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
-  EXPECT_NE(r.err.find("restyle: overlay: the overlay needs a GLX window (this frame came from OSMesa); passing the "
+  EXPECT_NE(r.err.find("restyle: overlay: the overlay needs a GLX or EGL window on X11 (this frame came from OSMesa); passing the "
                        "program's rendering through"),
             std::string::npos)
       << r.err;
