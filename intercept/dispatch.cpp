@@ -51,10 +51,14 @@ constexpr const char* kRealLibraries[] = {"libGL.so.1", "libOpenGL.so.0", "libGL
 using GetProcFn = void* (*)(const char*);
 
 // The driver's own lookup functions, for extension commands that the
-// libraries do not export.
+// libraries do not export: GL commands from any of them, GLX commands
+// (glXCreateContextAttribsARB, glXSwapIntervalEXT, ... which libglvnd's
+// libGLX does not export) from glXGetProcAddressARB alone.
 void* realGetProc(const char* name) {
   static constexpr const char* kLookups[] = {"OSMesaGetProcAddress", "glXGetProcAddressARB", "eglGetProcAddress"};
+  const bool glx = !std::strncmp(name, "glX", 3);
   for (const char* lookup : kLookups) {
+    if (glx && std::strcmp(lookup, "glXGetProcAddressARB") != 0) continue;
     auto fn = reinterpret_cast<GetProcFn>(realSymbol(lookup));
     if (!fn) continue;
     if (void* p = fn(name)) return p;
@@ -111,7 +115,7 @@ void* realProc(Cmd c) {
   if (g_resolved[i].load(std::memory_order_acquire)) return g_real[i].load(std::memory_order_relaxed);
   const char* name = kNames[i];
   void* p = realSymbol(name);
-  const bool gl = name[0] == 'g' && name[1] == 'l' && name[2] != 'X';
+  const bool gl = name[0] == 'g' && name[1] == 'l';
   if (!p && gl) p = realGetProc(name);
   if (!p) {
     // Try the other names of the same command (its root and the root's aliases).

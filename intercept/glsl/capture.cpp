@@ -35,12 +35,20 @@ struct Uniform {
   uint8_t components = 1;
 };
 
+// A mat4 member of one of the program's uniform blocks (camera candidates).
+struct BlockMat4 {
+  GLuint block = 0;  // the block's index in the program
+  GLint offset = 0, matrix_stride = 16;
+  bool row_major = false;
+};
+
 struct Shadow {
   GLuint program = 0;   // 0: none (why says)
   std::string why;
   uint8_t colour = 0;   // components of the colour output captured after gl_Position (0, 3 or 4)
   std::vector<Uniform> uniforms;
   std::vector<std::pair<GLuint, GLuint>> blocks;  // (index in the program, index in the shadow)
+  std::vector<BlockMat4> block_mat4s;
   bool logged = false;
 };
 
@@ -141,6 +149,22 @@ void matchUniforms(GLuint program, Shadow& sh) {
       sh.why = "it has a double uniform (" + base + ")";
       sh.uniforms.clear();
       return;
+    }
+    GLint block = -1;
+    const GLuint index = GLuint(i);
+    CALL(glGetActiveUniformsiv, (program, 1, &index, GL_UNIFORM_BLOCK_INDEX, &block));
+    if (block >= 0) {
+      if (type == GL_FLOAT_MAT4 && size == 1) {
+        BlockMat4 m;
+        GLint row_major = 0;
+        m.block = GLuint(block);
+        CALL(glGetActiveUniformsiv, (program, 1, &index, GL_UNIFORM_OFFSET, &m.offset));
+        CALL(glGetActiveUniformsiv, (program, 1, &index, GL_UNIFORM_MATRIX_STRIDE, &m.matrix_stride));
+        CALL(glGetActiveUniformsiv, (program, 1, &index, GL_UNIFORM_IS_ROW_MAJOR, &row_major));
+        m.row_major = row_major != 0;
+        if (m.offset >= 0 && m.matrix_stride >= 16) sh.block_mat4s.push_back(m);
+      }
+      continue;  // block members live in buffers the shadow reads as the program does
     }
     const bool array = base.size() > 3 && base.compare(base.size() - 3, 3, "[0]") == 0;
     if (array) base.resize(base.size() - 3);
@@ -332,6 +356,51 @@ void copyUniforms(GLuint program, const Shadow& sh, std::vector<Mat4>& mat4s) {
   }
 }
 
+// Reads size bytes at offset of a buffer object through the copy-read
+// binding (put back after); false when the buffer is mapped or too small.
+bool readBuffer(const ContextState& cs, GLuint buffer, GLint64 offset, size_t size, void* out) {
+  GLint before = 0, mapped = 0;
+  GLint64 buffer_size = 0;
+  CALL(glGetIntegerv, (GL_COPY_READ_BUFFER_BINDING, &before));
+  CALL(glBindBuffer, (GL_COPY_READ_BUFFER, buffer));
+  CALL(glGetBufferParameteri64v, (GL_COPY_READ_BUFFER, GL_BUFFER_SIZE, &buffer_size));
+  CALL(glGetBufferParameteriv, (GL_COPY_READ_BUFFER, GL_BUFFER_MAPPED, &mapped));
+  bool ok = !mapped && offset >= 0 && uint64_t(offset) + size <= uint64_t(buffer_size);
+  if (ok && !cs.es) {
+    CALL(glGetBufferSubData, (GL_COPY_READ_BUFFER, GLintptr(offset), GLsizeiptr(size), out));
+  } else if (ok) {
+    auto map = REAL(glMapBufferRange);
+    const void* p = map ? map(GL_COPY_READ_BUFFER, GLintptr(offset), GLsizeiptr(size), GL_MAP_READ_BIT) : nullptr;
+    if (p) std::memcpy(out, p, size);
+    if (p) CALL(glUnmapBuffer, (GL_COPY_READ_BUFFER));
+    ok = p != nullptr;
+  }
+  CALL(glBindBuffer, (GL_COPY_READ_BUFFER, GLuint(before)));
+  return ok;
+}
+
+// The mat4 members of the program's uniform blocks, as the buffers bound
+// to their binding points hold them now.
+void blockMatrices(const ContextState& cs, GLuint program, const Shadow& sh, std::vector<Mat4>& mat4s) {
+  for (const BlockMat4& b : sh.block_mat4s) {
+    GLint binding = 0, buffer = 0;
+    GLint64 start = 0;
+    CALL(glGetActiveUniformBlockiv, (program, b.block, GL_UNIFORM_BLOCK_BINDING, &binding));
+    CALL(glGetIntegeri_v, (GL_UNIFORM_BUFFER_BINDING, GLuint(binding), &buffer));
+    CALL(glGetInteger64i_v, (GL_UNIFORM_BUFFER_START, GLuint(binding), &start));
+    if (!buffer) continue;
+    float cols[4][4];
+    bool ok = true;
+    for (int c = 0; c < 4 && ok; ++c)
+      ok = readBuffer(cs, GLuint(buffer), start + b.offset + GLint64(c) * b.matrix_stride, sizeof cols[c], cols[c]);
+    if (!ok) continue;
+    Mat4 m;
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) m[size_t(c * 4 + r)] = b.row_major ? cols[r][c] : cols[c][r];
+    mat4s.push_back(m);
+  }
+}
+
 // The field of view assumed where the projection is not found (RESTYLE_FOV, degrees).
 float assumedFov() {
   static const float fov = [] {
@@ -397,6 +466,7 @@ bool drawShadow(Context* c, ContextState& cs, const Shadow& sh, uint32_t lo, uin
   CALL(glUseProgram, (sh.program));
   mat4s.clear();
   copyUniforms(program, sh, mat4s);
+  blockMatrices(cs, program, sh, mat4s);
   for (const auto& [from, to] : sh.blocks) {
     GLint binding = 0;
     CALL(glGetActiveUniformBlockiv, (program, from, GL_UNIFORM_BLOCK_BINDING, &binding));

@@ -93,3 +93,8 @@ target_link_libraries(app_skip_read PRIVATE OpenGL::GL OpenGL::GLX X11::X11)
 # both, for the tests of frames restyle cannot capture (tests/e2e/glsl_e2e_test.cpp).
 add_executable(app_glsl app_glsl.c)
 target_link_libraries(app_glsl PRIVATE OpenGL::GL OpenGL::GLX X11::X11 m)
+# app_glsl_core: a 3.3 core-profile program (uniform block, element buffer,
+# instanced base-vertex draws, primitive restart, its own transform feedback
+# and a primitives query) for the same tests.
+add_executable(app_glsl_core app_glsl_core.c)
+target_link_libraries(app_glsl_core PRIVATE OpenGL::GL OpenGL::GLX X11::X11 m)

@@ -292,6 +292,93 @@ TEST_F(GlslE2E, OneSceneDrawnBothWaysGivesTheSameScene) {
   EXPECT_EQ(got[2]["eye_space"], (nlohmann::json{{"fit", 1}}));
 }
 
+// app_glsl_core's camera of frame f (its camera()): projection, model-view.
+Matrices coreMatricesOf(int f) {
+  Matrices m;
+  const double n = 1, far = 50, aspect = 200.0 / 150.0, t = 1.0 / std::tan(0.5 * 50.0 * 3.14159265 / 180.0);
+  m.p = {};
+  m.p[0] = t / aspect;
+  m.p[5] = t;
+  m.p[10] = -(far + n) / (far - n);
+  m.p[11] = -1;
+  m.p[14] = -2 * far * n / (far - n);
+  const double a = 3.0 * f * 3.14159265 / 180.0, c = std::cos(a), s = std::sin(a);
+  m.mv = {c, 0, -s, 0, 0, 1, 0, 0, s, 0, c, 0, -1.5, -0.5, -14, 1};
+  return m;
+}
+
+// A core-profile program: matrices in a uniform block, an element buffer,
+// an instanced base-vertex draw, primitive restart; its own transform
+// feedback and its primitives query see what they see without the layer.
+TEST_F(GlslE2E, CoreProfileDrawsAreCapturedExactlyAndTheProgramsResultsAreItsOwn) {
+  const ProcResult native = run({binPath("app_glsl_core"), "6"}, env(), kTimeout);
+  ASSERT_TRUE(native.ok()) << native.describe() << "\n" << native.err;
+  ASSERT_NE(native.out.find("primitives 1\n"), std::string::npos) << native.out;
+  const ProcResult styled = restyled({"--present", "headless", "--style", "toon", "--out", tmp_.file("o"), "--validate"},
+                                     {binPath("app_glsl_core"), "6"});
+  ASSERT_TRUE(styled.ok()) << styled.describe() << "\n" << styled.err;
+  EXPECT_EQ(styled.out, native.out) << "the program's transform feedback, query result and glGetError";
+  EXPECT_EQ(styled.err.find("validation"), std::string::npos) << styled.err;
+
+  const std::string rsf = tmp_.file("core.rsf");
+  const ProcResult r = run({cliPath(), "capture", "-o", rsf, "--frames", "2", "--", binPath("app_glsl_core"), "6"},
+                           env(), kTimeout);
+  ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
+  std::vector<scene::Stream> frames;
+  std::string error;
+  ASSERT_TRUE(scene::loadCapture(rsf, frames, error)) << error;
+  ASSERT_EQ(frames.size(), 2u);
+  // The program's vertices (app_glsl_core's v) and the x offset its shader adds.
+  auto corner = [](uint32_t i) {
+    std::array<double, 4> p{};
+    if (i < 16) {
+      const uint32_t k = i % 8;
+      p = {(k & 1) ? 1.0 : -1.0, (k & 2) ? 1.0 : -1.0, (k & 4) ? 1.0 : -1.0, 1};
+    } else {
+      const uint32_t q = (i - 16) / 4, k = (i - 16) % 4;
+      p = {-4.0 + (k & 1), double(k >> 1) + 1.5 * q, 0, 1};
+    }
+    return p;
+  };
+  // The captured vertices in order: draw 1 (0..7), draw 2's instances 0 and
+  // 1 (8..15 twice), draw 3 (16..23).
+  std::vector<std::array<double, 4>> want_object;
+  for (uint32_t i = 0; i < 8; ++i) want_object.push_back(corner(i));
+  for (int inst = 0; inst < 2; ++inst)
+    for (uint32_t i = 8; i < 16; ++i) {
+      auto p = corner(i);
+      p[0] += 3.0 * (inst + 1);
+      want_object.push_back(p);
+    }
+  for (uint32_t i = 16; i < 24; ++i) {
+    auto p = corner(i);
+    p[0] += 3.0;
+    want_object.push_back(p);
+  }
+  for (const scene::Stream& s : frames) {
+    SCOPED_TRACE("frame " + std::to_string(s.frame));
+    EXPECT_EQ(s.not_captured.draws[uint32_t(scene::NotCaptured::ShaderProgram)], 1u) << "the draw under the query";
+    EXPECT_EQ(s.not_captured.vertices, 3u);
+    const Matrices m = coreMatricesOf(int(s.frame));
+    uint64_t triangles = 0, vertices = 0;
+    double worst = 0;
+    for (const scene::Batch& b : s.batches) {
+      EXPECT_EQ(b.eye_space, scene::EyeSpace::Uniform) << "the projection found in the uniform block";
+      triangles += b.index_count / 3;
+      const uint32_t stride = scene::layoutOf(b.attribs).stride;
+      for (uint32_t v = 0; v < b.vertex_count && vertices + v < want_object.size(); ++v) {
+        const float* e = s.vertices(b) + size_t(stride) * v;
+        const auto want = transformed(m.mv, want_object[vertices + v]);
+        for (int k = 0; k < 4; ++k) worst = std::max(worst, std::fabs(e[k] - want[k]) / std::max(1.0, std::fabs(want[k])));
+      }
+      vertices += b.vertex_count;
+    }
+    EXPECT_EQ(vertices, want_object.size());
+    EXPECT_EQ(triangles, 12u + 24u + 4u);
+    EXPECT_LT(worst, 1e-5) << "eye positions against the CPU's";
+  }
+}
+
 TEST_F(GlslE2E, CapturesKeepTheCountsAndInfoReportsThem) {
   const std::string rsf = tmp_.file("c.rsf");
   const ProcResult r = run({cliPath(), "capture", "-o", rsf, "--frames", "2", "--", binPath("app_glsl"), tmp_.path(),
