@@ -52,3 +52,9 @@ if(RESTYLE_GL2PS)
 else()
   message(WARNING "gl2ps not found (libgl2ps-dev): restyle_bench_vector is not built")
 endif()
+
+# Eye space from clip positions with an assumed field of view (issue 13):
+# crease, silhouette and normal error against the error of the assumption.
+add_executable(restyle_bench_fov fov.cpp ${CMAKE_SOURCE_DIR}/tests/unit/frame_testing.cpp)
+target_link_libraries(restyle_bench_fov PRIVATE restyle_mirror restyle_scene restyle_warnings)
+target_include_directories(restyle_bench_fov PRIVATE ${CMAKE_SOURCE_DIR})

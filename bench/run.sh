@@ -28,8 +28,8 @@ cd "$(dirname "$0")/.."
 
 # In running order, with the expected minutes of the full run (the whole
 # run is meant to take 12-16 minutes on a 2-core machine).
-SECTIONS=(overhead reconstruct render weld silhouette stability needs vector)
-declare -A MINUTES=([overhead]=6.5 [reconstruct]=2.5 [render]=1.5 [weld]=0.3 [silhouette]=1.5 [stability]=0.2 [needs]=0.3 [vector]=0.3)
+SECTIONS=(overhead reconstruct render weld silhouette stability needs fov vector)
+declare -A MINUTES=([overhead]=6.5 [reconstruct]=2.5 [render]=1.5 [weld]=0.3 [silhouette]=1.5 [stability]=0.2 [needs]=0.3 [fov]=0.1 [vector]=0.3)
 
 out=docs/performance.md
 plots=docs/plots
@@ -312,6 +312,20 @@ FrameCache, as in a running program).
 
 DOC
   built restyle_bench_needs && measure $cmd
+}
+
+section_fov() {
+  local cmd="$bin/restyle_bench_fov"
+  cat <<DOC
+## Eye space of captured draws: error against an assumed field of view
+
+A draw captured after a GLSL vertex shader whose projection is not among
+the program's uniforms gets near and far fitted to its clip positions and
+an assumed field of view (\`RESTYLE_FOV\`, 60 degrees; intercept/glsl/camera.h).
+bench/fov.cpp measures what the assumption costs.
+
+DOC
+  built restyle_bench_fov && measure $cmd
 }
 
 section_vector() {

@@ -46,6 +46,9 @@ The layer (librestyle.so) can also be preloaded by hand; it reads:
                              does glFinish end a frame (auto: single-buffered and
                              OSMesa contexts)
   RESTYLE_MAX_VERTICES=N     frames with more vertices are not recorded (32000000)
+  RESTYLE_FOV=DEGREES        draws captured after a GLSL vertex shader whose projection is
+                             not among the program's uniforms: the vertical field of view
+                             their eye space assumes (60; screen positions are exact anyway)
   RESTYLE_RECORD=1           build every frame's Stream even without a capture
   RESTYLE_PRESENT=passthrough|headless|inplace|overlay
                              headless: draw each frame in RESTYLE_STYLE with Vulkan
@@ -625,6 +628,9 @@ with the error while the style is broken; Esc, q or closing it ends.)");
   restyle::cli::CtlOptions cto;
   auto* ctl = restyle::cli::addCtlCommand(app, cto);
 
+  restyle::cli::SheetOptions so;
+  auto* sheet_cmd = restyle::cli::addSheetCommand(app, so);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -645,5 +651,6 @@ with the error while the style is broken; Esc, q or closing it ends.)");
   if (*export_cmd) return restyle::cli::runExport(eo);
   if (app.got_subcommand("devices")) return restyle::cli::runDevices();
   if (*styles_cmd) return restyle::cli::runStyles(style_path_of);
+  if (*sheet_cmd) return restyle::cli::runSheet(so);
   return 0;
 }

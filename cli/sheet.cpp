@@ -1,6 +1,7 @@
 #include "cli/sheet.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 
 #include <stb/stb_easy_font.h>
@@ -81,6 +82,36 @@ bool writeContactSheet(const std::vector<std::pair<std::string, vk::Pixels>>& im
     drawText(sheet, int(cx), int(cy + tile_height + 6), label, 2, 20);
   }
   return vk::writePng(path, sheet, error);
+}
+
+CLI::App* addSheetCommand(CLI::App& app, SheetOptions& o) {
+  auto* cmd = app.add_subcommand("sheet", "Tile PNG images with labels into one contact sheet");
+  cmd->add_option("-o,--output", o.output, "The PNG to write")->required();
+  cmd->add_option("--columns", o.columns, "Images per row")->check(CLI::Range(1u, 64u));
+  cmd->add_option("--width", o.width, "Width of each tile in pixels")->check(CLI::Range(16u, 4096u));
+  cmd->add_option("images", o.images, "IMAGE.png or IMAGE.png=LABEL")->required();
+  return cmd;
+}
+
+int runSheet(const SheetOptions& o) {
+  std::vector<std::pair<std::string, vk::Pixels>> tiles;
+  std::string error;
+  for (const std::string& arg : o.images) {
+    const size_t eq = arg.find('=');
+    const std::string path = arg.substr(0, eq);
+    std::string label = eq == std::string::npos ? path.substr(path.find_last_of('/') + 1) : arg.substr(eq + 1);
+    vk::Pixels px;
+    if (!vk::readPng(path, px, error)) {
+      std::fprintf(stderr, "restyle: sheet: %s: %s\n", path.c_str(), error.c_str());
+      return 2;
+    }
+    tiles.emplace_back(std::move(label), std::move(px));
+  }
+  if (!writeContactSheet(tiles, o.columns, o.width, o.output, error)) {
+    std::fprintf(stderr, "restyle: sheet: %s\n", error.c_str());
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace restyle::cli

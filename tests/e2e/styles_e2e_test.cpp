@@ -24,6 +24,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "tests/e2e/process.h"
@@ -363,6 +364,33 @@ TEST_F(StylesE2E, PassthroughFidelity) {
 }
 
 // ================================================================ listings
+
+TEST_F(StylesE2E, SheetTilesImagesWithLabels) {
+  // Two images, red and blue, 40x30: tiles of 100 pixels in two columns.
+  for (const auto& [name, r, b] : {std::tuple{"red.png", 255, 0}, std::tuple{"blue.png", 0, 255}}) {
+    vk::Pixels px;
+    px.width = 40;
+    px.height = 30;
+    px.rgba.clear();
+    for (uint32_t i = 0; i < px.width * px.height; ++i) px.rgba.insert(px.rgba.end(), {uint8_t(r), 0, uint8_t(b), 255});
+    std::string error;
+    ASSERT_TRUE(vk::writePng(tmp_.file(name), px, error)) << error;
+  }
+  const std::string sheet = tmp_.file("sheet.png");
+  const ProcResult r = restyle({"sheet", "-o", sheet, "--columns", "2", "--width", "100", tmp_.file("red.png") + "=red",
+                                tmp_.file("blue.png")});
+  ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
+  vk::Pixels got;
+  std::string error;
+  ASSERT_TRUE(vk::readPng(sheet, got, error)) << error;
+  EXPECT_EQ(got.width, 2u * (100 + 12) + 12);
+  auto at = [&](uint32_t x, uint32_t y) { return &got.rgba[(size_t(y) * got.width + x) * 4]; };
+  EXPECT_EQ(at(12 + 50, 12 + 30)[0], 255);  // the red tile
+  EXPECT_EQ(at(12 + 112 + 50, 12 + 30)[2], 255);  // the blue one beside it
+  const ProcResult missing = restyle({"sheet", "-o", sheet, tmp_.file("none.png")});
+  EXPECT_EQ(missing.exit_code, 2) << missing.err;
+  EXPECT_NE(missing.err.find("restyle: sheet: " + tmp_.file("none.png")), std::string::npos) << missing.err;
+}
 
 TEST_F(StylesE2E, StylesAreListedInOrderWithDescriptions) {
   const ProcResult r = restyle({"styles"});
