@@ -267,13 +267,19 @@ Context* newContext(const void* handle, Context::Api api) {
 
 // A context made current for the first time: the drawable's size sets the
 // initial viewport, as GL does; single-buffered drawables end frames at glFinish.
+// OpenGL ES has no GL_DOUBLEBUFFER (asking would raise GL_INVALID_ENUM for
+// the program to find): its window surfaces are taken as double-buffered.
 void initDrawable(Context& c) {
   using GetIntegerv = void (*)(uint32_t, int32_t*);
   using GetBooleanv = void (*)(uint32_t, uint8_t*);
+  using GetString = const char* (*)(uint32_t);
   int32_t vp[4] = {0, 0, 0, 0};
   uint8_t dbl = 1;
   if (auto f = reinterpret_cast<GetIntegerv>(realProc(Cmd::glGetIntegerv))) f(0x0BA2, vp);   // GL_VIEWPORT
-  if (auto f = reinterpret_cast<GetBooleanv>(realProc(Cmd::glGetBooleanv))) f(0x0C32, &dbl);  // GL_DOUBLEBUFFER
+  const auto get_string = reinterpret_cast<GetString>(realProc(Cmd::glGetString));
+  const char* version = get_string ? get_string(0x1F02) : nullptr;  // GL_VERSION
+  const bool es = version && !std::strncmp(version, "OpenGL ES", 9);
+  if (auto f = reinterpret_cast<GetBooleanv>(realProc(Cmd::glGetBooleanv)); f && !es) f(0x0C32, &dbl);  // GL_DOUBLEBUFFER
   c.initDrawable(vp[0], vp[1], vp[2], vp[3], dbl == 0);
 }
 

@@ -98,3 +98,6 @@ target_link_libraries(app_glsl PRIVATE OpenGL::GL OpenGL::GLX X11::X11 m)
 # and a primitives query) for the same tests.
 add_executable(app_glsl_core app_glsl_core.c)
 target_link_libraries(app_glsl_core PRIVATE OpenGL::GL OpenGL::GLX X11::X11 m)
+# app_gles: OpenGL ES 2 through EGL on X11 (client-memory indices), for the same tests.
+add_executable(app_gles app_gles.c)
+target_link_libraries(app_gles PRIVATE EGL GLESv2 X11::X11 m)

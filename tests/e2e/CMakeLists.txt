@@ -115,4 +115,4 @@ restyle_e2e_test(restyle_skip_e2e_tests TIMEOUT 90 SOURCES skip_e2e_test.cpp
 # program's own pixels and errors), capture/info (the counts kept).
 restyle_e2e_test(restyle_glsl_e2e_tests TIMEOUT 120 SOURCES glsl_e2e_test.cpp
   LIBS restyle_scene nlohmann_json::nlohmann_json
-  DEPENDS app_glsl app_glsl_core)
+  DEPENDS app_glsl app_glsl_core app_gles)

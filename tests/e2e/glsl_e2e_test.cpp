@@ -379,6 +379,40 @@ TEST_F(GlslE2E, CoreProfileDrawsAreCapturedExactlyAndTheProgramsResultsAreItsOwn
   }
 }
 
+// OpenGL ES 2 through EGL: the indices in client memory, the matrices as two
+// uniforms; the eye positions are exact and the program's errors its own.
+TEST_F(GlslE2E, GlesThroughEglIsCapturedExactly) {
+  const ProcResult native = run({binPath("app_gles"), "4"}, env(), kTimeout);
+  ASSERT_TRUE(native.ok()) << native.describe() << "\n" << native.err;
+  const std::string rsf = tmp_.file("gles.rsf");
+  const ProcResult r = run({cliPath(), "capture", "-o", rsf, "--", binPath("app_gles"), "4"}, env(), kTimeout);
+  ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
+  EXPECT_EQ(r.out, native.out) << "glGetError";
+  std::vector<scene::Stream> frames;
+  std::string error;
+  ASSERT_TRUE(scene::loadCapture(rsf, frames, error)) << error;
+  ASSERT_EQ(frames.size(), 4u);
+  for (const scene::Stream& s : frames) {
+    SCOPED_TRACE("frame " + std::to_string(s.frame));
+    ASSERT_EQ(s.batches.size(), 1u);
+    const scene::Batch& b = s.batches[0];
+    EXPECT_EQ(b.eye_space, scene::EyeSpace::Uniform);
+    EXPECT_EQ(b.attribs, scene::kAttribColor) << "the color output";
+    ASSERT_EQ(b.vertex_count, 8u);
+    EXPECT_EQ(b.index_count, 36u);
+    const double a = 4.0 * double(s.frame) * 3.14159265 / 180.0, c = std::cos(a), sn = std::sin(a);
+    const std::array<double, 16> mv{c, 0, -sn, 0, 0, 1, 0, 0, sn, 0, c, 0, 0, 0, -6, 1};
+    double worst = 0;
+    for (uint32_t v = 0; v < 8; ++v) {
+      const std::array<double, 4> corner{(v & 1) ? 1.0 : -1.0, (v & 2) ? 1.0 : -1.0, (v & 4) ? 1.0 : -1.0, 1};
+      const auto want = transformed(mv, corner);
+      const float* e = s.vertices(b) + size_t(scene::layoutOf(b.attribs).stride) * v;
+      for (int k = 0; k < 4; ++k) worst = std::max(worst, std::fabs(e[k] - want[k]));
+    }
+    EXPECT_LT(worst, 1e-5) << "eye positions against the CPU's";
+  }
+}
+
 TEST_F(GlslE2E, CapturesKeepTheCountsAndInfoReportsThem) {
   const std::string rsf = tmp_.file("c.rsf");
   const ProcResult r = run({cliPath(), "capture", "-o", rsf, "--frames", "2", "--", binPath("app_glsl"), tmp_.path(),
