@@ -73,18 +73,18 @@ void drawElements(Context* c, GLenum mode, GLsizei count, GLenum type, const voi
 }
 }  // namespace
 
-RESTYLE_DRAW_HOOK(glDrawArrays, (GLenum mode, GLint first, GLsizei count), (mode, first, count),
+RESTYLE_ARRAY_DRAW_HOOK(glDrawArrays, (GLenum mode, GLint first, GLsizei count), (mode, first, count),
                   drawArrays(ctx, mode, first, count))
-RESTYLE_DRAW_HOOK(glDrawElements, (GLenum mode, GLsizei count, GLenum type, const void* indices),
+RESTYLE_ARRAY_DRAW_HOOK(glDrawElements, (GLenum mode, GLsizei count, GLenum type, const void* indices),
                   (mode, count, type, indices), drawElements(ctx, mode, count, type, indices))
-RESTYLE_DRAW_HOOK(glDrawRangeElements,
+RESTYLE_ARRAY_DRAW_HOOK(glDrawRangeElements,
                   (GLenum mode, GLuint start, GLuint end, GLsizei count, GLenum type, const void* indices),
                   (mode, start, end, count, type, indices),
                   if (end >= start) drawElements(ctx, mode, count, type, indices))
-RESTYLE_DRAW_HOOK(glMultiDrawArrays, (GLenum mode, const GLint* first, const GLsizei* count, GLsizei drawcount),
+RESTYLE_ARRAY_DRAW_HOOK(glMultiDrawArrays, (GLenum mode, const GLint* first, const GLsizei* count, GLsizei drawcount),
                   (mode, first, count, drawcount),
                   if (first && count) for (GLsizei i = 0; i < drawcount; ++i) drawArrays(ctx, mode, first[i], count[i]))
-RESTYLE_DRAW_HOOK(glMultiDrawElements,
+RESTYLE_ARRAY_DRAW_HOOK(glMultiDrawElements,
                   (GLenum mode, const GLsizei* count, GLenum type, const void* const* indices, GLsizei drawcount),
                   (mode, count, type, indices, drawcount),
                   if (count && indices) for (GLsizei i = 0; i < drawcount; ++i)

@@ -7,6 +7,7 @@
 #include <string>
 #include <unordered_map>
 
+#include "intercept/glsl/capture.h"
 #include "intercept/hooks.h"
 #include "intercept/log.h"
 
@@ -76,14 +77,16 @@ bool discardSupported(State& s) {
 }
 
 // Is the context's next draw a candidate, from the state followed so far?
-bool candidate(State*& out) {
+bool candidate(State*& out, bool arrays) {
   if (!g_engaged.load(std::memory_order_relaxed)) return false;
   Context* c = recordingContext();
   if (!c) return false;
   State* s = stateOf(c);
   if (!s || s->draw_fb != 0 || s->queries || s->feedback || !discardSupported(*s)) return false;
   // Draws restyle does not capture are drawn by the program: restyle's image lacks them.
-  if (scene::NotCaptured why; c->stageReason(why)) return false;
+  if (scene::NotCaptured why; c->stageReason(why) &&
+                              !(arrays && why == scene::NotCaptured::ShaderProgram && glsl::capturable(c)))
+    return false;
   // The program's own discard (set directly, by glPopAttrib or inside a
   // list) is left alone: asked, not followed.
   auto is_enabled = RESTYLE_REAL(glIsEnabled);
@@ -111,12 +114,12 @@ uint32_t queryBit(uint32_t target, uint32_t index) {
 
 }  // namespace
 
-bool draw() {
+bool draw(bool arrays) {
   if (!optionOn() || t_in_begin) return false;
   // Compiled into a list (GL_COMPILE draws nothing): counted when the list runs.
   if (Context* c = recordingContext(); c && c->compiling()) return false;
   State* s = nullptr;
-  const bool skipped = candidate(s);
+  const bool skipped = candidate(s, arrays);
   count(skipped);
   return skipped;
 }

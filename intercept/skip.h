@@ -12,8 +12,10 @@
 //
 // Candidates are the draws the mirror records (glDrawArrays, glDrawElements,
 // glDrawRangeElements, glMultiDraw*, glBegin/glEnd, glRect*, glCallList(s))
-// with the fixed-function vertex stage (no GLSL program, program pipeline or
-// ARB vertex program: those draws are not captured, Stream::not_captured),
+// with the fixed-function vertex stage, and the first four with a GLSL
+// program restyle captures (one with a shadow, no primitives query active:
+// glsl/capture.h); not those with a program pipeline, an ARB vertex
+// program or a GLSL program restyle does not capture (Stream::not_captured),
 // drawn into the default framebuffer (draw framebuffer 0), with no query
 // active (occlusion queries count samples), no transform feedback, render
 // mode GL_RENDER, not while a display list is compiled, and not when the
@@ -50,8 +52,10 @@ namespace restyle::intercept::skip {
 constexpr uint64_t kWarmupFrames = 30;
 
 // Whether the draw about to be forwarded is skipped; if so the caller
-// forwards it between enter() and leave().
-bool draw();
+// forwards it between enter() and leave(). arrays: a glDraw* or glMultiDraw*
+// of vertex arrays, which restyle captures after a GLSL vertex shader too
+// (glsl/capture.h), so it may be skipped with a program current.
+bool draw(bool arrays = false);
 void enter();
 void leave();
 
@@ -87,9 +91,12 @@ nlohmann::json status();
 
 // A draw hook: forwarded with the rasterizer discard when skipped, then told
 // to the mirror as before.
-#define RESTYLE_DRAW_HOOK(name, params, args, stmt)        \
+#define RESTYLE_DRAW_HOOK(name, params, args, stmt) RESTYLE_DRAW_HOOK_OF(false, name, params, args, stmt)
+// A draw of vertex arrays (skip::draw(true)).
+#define RESTYLE_ARRAY_DRAW_HOOK(name, params, args, stmt) RESTYLE_DRAW_HOOK_OF(true, name, params, args, stmt)
+#define RESTYLE_DRAW_HOOK_OF(arrays, name, params, args, stmt)        \
   RESTYLE_HOOK(void, name, params) {                       \
-    const bool restyle_skip_ = ::restyle::intercept::skip::draw(); \
+    const bool restyle_skip_ = ::restyle::intercept::skip::draw(arrays); \
     if (restyle_skip_) ::restyle::intercept::skip::enter();   \
     RESTYLE_CALL_REAL(name, args);                         \
     if (restyle_skip_) ::restyle::intercept::skip::leave();   \

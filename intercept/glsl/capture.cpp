@@ -611,6 +611,11 @@ bool readElements(ContextState& cs, GLsizei count, GLenum type, const void* indi
 
 }  // namespace
 
+bool capturable(Context* c) {
+  ContextState& cs = contextState(c);
+  return usableShadow(c, cs) != nullptr;
+}
+
 bool captureArrays(Context* c, uint32_t mode, int32_t first, int32_t count, uint32_t instances) {
   ContextState& cs = contextState(c);
   const Shadow* sh = first >= 0 && count > 0 ? usableShadow(c, cs) : nullptr;

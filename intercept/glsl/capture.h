@@ -40,6 +40,11 @@ void programDeleted(Context* c, uint32_t program);
 // glProgramBinary: the program gets no shadow (its shaders are not known).
 void programFromBinary(Context* c, uint32_t program);
 
+// Whether a draw of vertex arrays made now would be captured (a GLSL
+// program with a shadow is current, no query counts primitives, ...): then
+// --skip-app-draws may skip it (skip.h).
+bool capturable(Context* c);
+
 // After the real draw, with a program current: captures it and records it
 // into the mirror; false when it could not (the caller counts it).
 // instances: of an instanced draw (1 otherwise; base instance 0).

@@ -413,6 +413,31 @@ TEST_F(GlslE2E, GlesThroughEglIsCapturedExactly) {
   }
 }
 
+// --skip-app-draws skips a GLSL draw restyle captures (its pixels are
+// replaced), never one it does not capture.
+TEST_F(GlslE2E, SkipAppDrawsSkipsCapturedGlslDrawsOnly) {
+  auto statsOf = [&](const std::string& mode, bool skip) {
+    const std::string stats = tmp_.file(mode + (skip ? "-skip" : "") + ".jsonl");
+    std::vector<std::string> options = {"--present", "inplace", "--style", "toon", "--stats", stats};
+    if (skip) options.push_back("--skip-app-draws");
+    const ProcResult r = restyled(options, app(mode, 60, 50));
+    EXPECT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
+    const auto lines = statsLines(stats);
+    return std::make_pair(r, lines.empty() ? nlohmann::json() : lines.back());
+  };
+  const auto [skipped_run, skipped] = statsOf("glsl", true);
+  ASSERT_TRUE(skipped.is_object());
+  EXPECT_EQ(skipped.value("skip_app_draws", ""), "skipping");
+  EXPECT_EQ(skipped.value("app_draws_skipped", 0), 60 - 30);  // one draw a frame past the warm-up
+  // The styled image is the same whether the program's draw was rasterized or not.
+  const auto [plain_run, plain] = statsOf("glsl", false);
+  EXPECT_EQ(hashLine(skipped_run.out), hashLine(plain_run.out));
+  EXPECT_NE(hashLine(skipped_run.out), "");
+  // A program restyle does not capture keeps every draw.
+  const auto [gs_run, gs] = statsOf("gs", true);
+  EXPECT_EQ(gs_run.out, run(app("gs", 60, 50), env(), kTimeout).out) << "the program's own pixels";
+}
+
 TEST_F(GlslE2E, CapturesKeepTheCountsAndInfoReportsThem) {
   const std::string rsf = tmp_.file("c.rsf");
   const ProcResult r = run({cliPath(), "capture", "-o", rsf, "--frames", "2", "--", binPath("app_glsl"), tmp_.path(),
