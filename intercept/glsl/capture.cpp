@@ -224,6 +224,22 @@ std::string colourOutput(const std::vector<GLuint>& vertex_shaders, uint8_t& com
   return "";
 }
 
+// The program's attribute locations, bound by name in the shadow before it links.
+void copyAttributeLocations(GLuint program, GLuint shadow) {
+  GLint count = 0, longest = 0;
+  CALL(glGetProgramiv, (program, GL_ACTIVE_ATTRIBUTES, &count));
+  CALL(glGetProgramiv, (program, GL_ACTIVE_ATTRIBUTE_MAX_LENGTH, &longest));
+  std::vector<char> name(size_t(std::max(longest, 1)) + 1);
+  for (GLint i = 0; i < count; ++i) {
+    GLint size = 0;
+    GLenum type = 0;
+    CALL(glGetActiveAttrib, (program, GLuint(i), GLsizei(name.size()), nullptr, &size, &type, name.data()));
+    if (!std::strncmp(name.data(), "gl_", 3)) continue;
+    const GLint loc = REAL(glGetAttribLocation)(program, name.data());
+    if (loc >= 0) CALL(glBindAttribLocation, (shadow, GLuint(loc), name.data()));
+  }
+}
+
 // Links the shadow with the transform-feedback varyings given; "" or why not.
 std::string linkShadow(GLuint shadow, const std::vector<const char*>& varyings) {
   CALL(glTransformFeedbackVaryings, (shadow, GLsizei(varyings.size()), varyings.data(), GL_INTERLEAVED_ATTRIBS));
@@ -273,18 +289,7 @@ void buildShadow(GLuint program, bool es, Shadow& sh) {
   }
   if (!vertex && sh.why.empty()) sh.why = "it has no vertex shader";
   if (sh.why.empty()) {
-    GLint count = 0, longest = 0;
-    CALL(glGetProgramiv, (program, GL_ACTIVE_ATTRIBUTES, &count));
-    CALL(glGetProgramiv, (program, GL_ACTIVE_ATTRIBUTE_MAX_LENGTH, &longest));
-    std::vector<char> name(size_t(std::max(longest, 1)) + 1);
-    for (GLint i = 0; i < count; ++i) {
-      GLint size = 0;
-      GLenum type = 0;
-      CALL(glGetActiveAttrib, (program, GLuint(i), GLsizei(name.size()), nullptr, &size, &type, name.data()));
-      if (!std::strncmp(name.data(), "gl_", 3)) continue;
-      const GLint loc = REAL(glGetAttribLocation)(program, name.data());
-      if (loc >= 0) CALL(glBindAttribLocation, (sh.program, GLuint(loc), name.data()));
-    }
+    copyAttributeLocations(program, sh.program);
     uint8_t components = 0;
     const std::string colour = colourOutput(vertex_shaders, components);
     if (!colour.empty() && linkShadow(sh.program, {"gl_Position", colour.c_str()}).empty()) sh.colour = components;

@@ -80,6 +80,20 @@ class GlslE2E : public ::testing::Test {
     if (read >= 0) a.push_back(std::to_string(read));
     return a;
   }
+  // `restyle capture -o RSF [--frames N] -- argv` (N 0: until it exits), its
+  // frames loaded into frames (a load error is added to the result's err).
+  ProcResult capture(const std::string& rsf, int n, const std::vector<std::string>& argv,
+                     std::vector<scene::Stream>& frames) const {
+    std::vector<std::string> a = {cliPath(), "capture", "-o", rsf};
+    if (n) a.insert(a.end(), {"--frames", std::to_string(n)});
+    a.push_back("--");
+    a.insert(a.end(), argv.begin(), argv.end());
+    ProcResult r = run(a, env(), kTimeout);
+    std::string error;
+    frames.clear();
+    if (r.ok() && !scene::loadCapture(rsf, frames, error)) r.err += "\nloading " + rsf + ": " + error;
+    return r;
+  }
   ProcResult restyled(const std::vector<std::string>& options, const std::vector<std::string>& argv) const {
     std::vector<std::string> a = {cliPath(), "run"};
     a.insert(a.end(), options.begin(), options.end());
@@ -213,15 +227,10 @@ TEST_F(GlslE2E, CapturedPositionsAreTheProgramsClipPositions) {
   for (const char* mode : {"glsl", "split"}) {
     SCOPED_TRACE(mode);
     const bool split = std::string(mode) == "split";
-    const std::string rsf = tmp_.file(std::string(mode) + ".rsf");
-    const ProcResult r = run({cliPath(), "capture", "-o", rsf, "--frames", "2", "--", binPath("app_glsl"),
-                              tmp_.path(), mode, "40"},
-                             env(), kTimeout);
-    ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
     std::vector<scene::Stream> frames;
-    std::string error;
-    ASSERT_TRUE(scene::loadCapture(rsf, frames, error)) << error;
-    ASSERT_EQ(frames.size(), 2u);
+    const ProcResult r = capture(tmp_.file(std::string(mode) + ".rsf"), 2, app(mode, 40), frames);
+    ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
+    ASSERT_EQ(frames.size(), 2u) << r.err;
     for (const scene::Stream& s : frames) {
       SCOPED_TRACE("frame " + std::to_string(s.frame));
       EXPECT_EQ(s.not_captured.total(), 0u);
@@ -274,9 +283,8 @@ TEST_F(GlslE2E, OneSceneDrawnBothWaysGivesTheSameScene) {
   std::vector<nlohmann::json> got;
   for (const char* mode : {"ff", "split", "glsl"}) {
     const std::string rsf = tmp_.file(std::string(mode) + ".rsf");
-    const ProcResult r = run({cliPath(), "capture", "-o", rsf, "--frames", "1", "--", binPath("app_glsl"),
-                              tmp_.path(), mode, "40"},
-                             env(), kTimeout);
+    std::vector<scene::Stream> frames;
+    const ProcResult r = capture(rsf, 1, app(mode, 40), frames);
     ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
     const ProcResult info = run({cliPath(), "info", "--json", rsf}, testEnvironment(), kTimeout);
     ASSERT_TRUE(info.ok()) << info.err;
@@ -320,14 +328,10 @@ TEST_F(GlslE2E, CoreProfileDrawsAreCapturedExactlyAndTheProgramsResultsAreItsOwn
   EXPECT_EQ(styled.out, native.out) << "the program's transform feedback, query result and glGetError";
   EXPECT_EQ(styled.err.find("validation"), std::string::npos) << styled.err;
 
-  const std::string rsf = tmp_.file("core.rsf");
-  const ProcResult r = run({cliPath(), "capture", "-o", rsf, "--frames", "2", "--", binPath("app_glsl_core"), "6"},
-                           env(), kTimeout);
-  ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
   std::vector<scene::Stream> frames;
-  std::string error;
-  ASSERT_TRUE(scene::loadCapture(rsf, frames, error)) << error;
-  ASSERT_EQ(frames.size(), 2u);
+  const ProcResult r = capture(tmp_.file("core.rsf"), 2, {binPath("app_glsl_core"), "6"}, frames);
+  ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
+  ASSERT_EQ(frames.size(), 2u) << r.err;
   // The program's vertices (app_glsl_core's v) and the x offset its shader adds.
   auto corner = [](uint32_t i) {
     std::array<double, 4> p{};
@@ -384,14 +388,11 @@ TEST_F(GlslE2E, CoreProfileDrawsAreCapturedExactlyAndTheProgramsResultsAreItsOwn
 TEST_F(GlslE2E, GlesThroughEglIsCapturedExactly) {
   const ProcResult native = run({binPath("app_gles"), "4"}, env(), kTimeout);
   ASSERT_TRUE(native.ok()) << native.describe() << "\n" << native.err;
-  const std::string rsf = tmp_.file("gles.rsf");
-  const ProcResult r = run({cliPath(), "capture", "-o", rsf, "--", binPath("app_gles"), "4"}, env(), kTimeout);
+  std::vector<scene::Stream> frames;
+  const ProcResult r = capture(tmp_.file("gles.rsf"), 0, {binPath("app_gles"), "4"}, frames);
   ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
   EXPECT_EQ(r.out, native.out) << "glGetError";
-  std::vector<scene::Stream> frames;
-  std::string error;
-  ASSERT_TRUE(scene::loadCapture(rsf, frames, error)) << error;
-  ASSERT_EQ(frames.size(), 4u);
+  ASSERT_EQ(frames.size(), 4u) << r.err;
   for (const scene::Stream& s : frames) {
     SCOPED_TRACE("frame " + std::to_string(s.frame));
     ASSERT_EQ(s.batches.size(), 1u);
@@ -440,14 +441,10 @@ TEST_F(GlslE2E, SkipAppDrawsSkipsCapturedGlslDrawsOnly) {
 
 TEST_F(GlslE2E, CapturesKeepTheCountsAndInfoReportsThem) {
   const std::string rsf = tmp_.file("c.rsf");
-  const ProcResult r = run({cliPath(), "capture", "-o", rsf, "--frames", "2", "--", binPath("app_glsl"), tmp_.path(),
-                            "gs", "40"},
-                           env(), kTimeout);
-  ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
   std::vector<scene::Stream> frames;
-  std::string error;
-  ASSERT_TRUE(scene::loadCapture(rsf, frames, error)) << error;
-  ASSERT_EQ(frames.size(), 2u);
+  const ProcResult r = capture(rsf, 2, app("gs", 40), frames);
+  ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
+  ASSERT_EQ(frames.size(), 2u) << r.err;
   for (const auto& f : frames) {
     EXPECT_EQ(f.not_captured.draws[uint32_t(scene::NotCaptured::ShaderProgram)], 1u);
     EXPECT_EQ(f.not_captured.vertices, 36u);
