@@ -595,7 +595,7 @@ TEST_F(OverlayE2E, AGlslProgramIsStyledOverItsWindow) {
 // after their vertex shader.
 TEST_F(OverlayE2E, AnEglWindowGetsTheOverlay) {
   const std::string gears = findInPath("es2gears_x11");
-  if (gears.empty()) GTEST_SKIP() << "es2gears_x11 is not installed (mesa-utils-extra)";
+  if (gears.empty()) GTEST_SKIP() << "es2gears_x11 is not installed (mesa-utils)";
   Child c;
   ASSERT_TRUE(c.start({cliPath(), "run", "--style", "toon", "--validate", "--", gears}, env(), tmp_.path()));
   Window app = 0;
