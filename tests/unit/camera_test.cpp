@@ -129,8 +129,8 @@ TEST(CapturedDraw, ElementsKeepTheConnectivityAndRestartSplitsStrips) {
   const uint32_t elements[] = {10, 11, 12, UINT32_MAX, 13, 14, 15};
   const Mat4 p = perspective(60, 1, 1, 10);
   constexpr uint32_t kTriangleStrip = 5;
-  ctx.drawCaptured(kTriangleStrip, elements, 7, 10, eye.data(), 6, p, rs::EyeSpace::Uniform, true, UINT32_MAX);
-  ctx.drawCaptured(kTriangleStrip, elements, 3, 11, eye.data(), 6, p, rs::EyeSpace::Uniform, false, 0);  // 10 < 11
+  ctx.drawCaptured(kTriangleStrip, elements, 7, 10, eye.data(), 6, 0, p, rs::EyeSpace::Uniform, true, UINT32_MAX);
+  ctx.drawCaptured(kTriangleStrip, elements, 3, 11, eye.data(), 6, 0, p, rs::EyeSpace::Uniform, false, 0);  // 10 < 11
   ctx.endFrame(rs::FrameEnd::SwapBuffers, true);
   ASSERT_EQ(ri::fakeFrames().size(), 1u);
   const rs::Stream& s = ri::fakeFrames().back();
