@@ -1,9 +1,11 @@
 #include "intercept/glsl/capture.h"
 
+#include <atomic>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <unordered_map>
@@ -46,10 +48,10 @@ struct Shadow {
   GLuint program = 0;   // 0: none (why says)
   std::string why;
   uint8_t colour = 0;   // components of the colour output captured after gl_Position (0, 3 or 4)
+  std::atomic<bool> logged{false};  // the line saying why it has no shadow
   std::vector<Uniform> uniforms;
   std::vector<std::pair<GLuint, GLuint>> blocks;  // (index in the program, index in the shadow)
   std::vector<BlockMat4> block_mat4s;
-  bool logged = false;
 };
 
 struct ContextState {
@@ -62,7 +64,9 @@ struct ContextState {
 struct Global {
   std::mutex mutex;
   // By share group (program objects are shared), then program name.
-  std::unordered_map<const ShareGroup*, std::unordered_map<GLuint, Shadow>> shadows;
+  // Held by shared_ptr: a capture on one thread keeps the shadow it draws
+  // while another thread of the share group links or deletes the program.
+  std::unordered_map<const ShareGroup*, std::unordered_map<GLuint, std::shared_ptr<Shadow>>> shadows;
   std::unordered_map<const Context*, ContextState> contexts;
 };
 
@@ -303,13 +307,13 @@ void buildShadow(GLuint program, bool es, Shadow& sh) {
   }
 }
 
-Shadow* shadowOf(Context* c, GLuint program) {
+std::shared_ptr<Shadow> shadowOf(Context* c, GLuint program) {
   Global& g = global();
   std::lock_guard lock(g.mutex);
   auto sg = g.shadows.find(c->share().get());
   if (sg == g.shadows.end()) return nullptr;
   auto it = sg->second.find(program);
-  return it == sg->second.end() ? nullptr : &it->second;
+  return it == sg->second.end() ? nullptr : it->second;
 }
 
 // Copies the program's current uniform values to the bound shadow; the
@@ -418,16 +422,15 @@ float assumedFov() {
 
 // The shadow to draw now, if the draw may be captured; logs once per
 // program why not.
-Shadow* usableShadow(Context* c, ContextState& cs) {
+std::shared_ptr<Shadow> usableShadow(Context* c, ContextState& cs) {
   scene::NotCaptured why;
   if (!cs.ok || c->inBegin() || c->compiling() || !c->stageReason(why) || why != scene::NotCaptured::ShaderProgram)
     return nullptr;
   const GLuint program = c->vertexStage().program;
-  Shadow* sh = shadowOf(c, program);
+  std::shared_ptr<Shadow> sh = shadowOf(c, program);
   if (!sh) return nullptr;  // linked before the layer recorded
   if (!sh->program) {
-    if (!sh->logged) log("program %u is drawn but not captured: %s", program, sh->why.c_str());
-    sh->logged = true;
+    if (!sh->logged.exchange(true)) log("program %u is drawn but not captured: %s", program, sh->why.c_str());
     return nullptr;
   }
   GLint deleted = 0;
@@ -614,6 +617,16 @@ bool readElements(ContextState& cs, GLsizei count, GLenum type, const void* indi
   return lo <= hi;
 }
 
+// The program's shadow from now on; the one before goes (its GL program
+// is deleted: GL keeps it while a capture on another thread has it bound).
+void replaceShadow(Context* c, GLuint program, std::shared_ptr<Shadow> fresh) {
+  Global& g = global();
+  std::lock_guard lock(g.mutex);
+  std::shared_ptr<Shadow>& sh = g.shadows[c->share().get()][program];
+  if (sh && sh->program) CALL(glDeleteProgram, (sh->program));
+  sh = std::move(fresh);
+}
+
 }  // namespace
 
 bool capturable(Context* c) {
@@ -623,7 +636,7 @@ bool capturable(Context* c) {
 
 bool captureArrays(Context* c, uint32_t mode, int32_t first, int32_t count, uint32_t instances) {
   ContextState& cs = contextState(c);
-  const Shadow* sh = first >= 0 && count > 0 ? usableShadow(c, cs) : nullptr;
+  const std::shared_ptr<Shadow> sh = first >= 0 && count > 0 ? usableShadow(c, cs) : nullptr;
   if (!sh) return false;
   std::vector<uint32_t>& e = t_scratch.elements;
   e.resize(size_t(count));
@@ -634,7 +647,7 @@ bool captureArrays(Context* c, uint32_t mode, int32_t first, int32_t count, uint
 bool captureElements(Context* c, uint32_t mode, int32_t count, uint32_t type, const void* indices, int32_t base,
                      uint32_t instances) {
   ContextState& cs = contextState(c);
-  const Shadow* sh = usableShadow(c, cs);
+  const std::shared_ptr<Shadow> sh = usableShadow(c, cs);
   uint32_t lo = 0, hi = 0;
   if (!sh || !readElements(cs, count, type, indices, base, t_scratch.elements, lo, hi)) return false;
   return capture(c, cs, *sh, mode, t_scratch.elements, lo, hi, instances);
@@ -644,14 +657,10 @@ void programLinked(Context* c, uint32_t program) {
   if (c->inBegin() || !contextState(c).ok) return;
   GLint linked = 0;
   CALL(glGetProgramiv, (program, GL_LINK_STATUS, &linked));
-  Shadow fresh;
-  if (linked) buildShadow(program, contextState(c).es, fresh);
-  else fresh.why = "it did not link";
-  Global& g = global();
-  std::lock_guard lock(g.mutex);
-  Shadow& sh = g.shadows[c->share().get()][program];
-  if (sh.program) CALL(glDeleteProgram, (sh.program));
-  sh = std::move(fresh);
+  auto fresh = std::make_shared<Shadow>();
+  if (linked) buildShadow(program, contextState(c).es, *fresh);
+  else fresh->why = "it did not link";
+  replaceShadow(c, program, std::move(fresh));
 }
 
 void programDeleted(Context* c, uint32_t program) {
@@ -661,17 +670,14 @@ void programDeleted(Context* c, uint32_t program) {
   if (sg == g.shadows.end()) return;
   auto it = sg->second.find(program);
   if (it == sg->second.end()) return;
-  if (it->second.program) CALL(glDeleteProgram, (it->second.program));
+  if (it->second->program) CALL(glDeleteProgram, (it->second->program));
   sg->second.erase(it);
 }
 
 void programFromBinary(Context* c, uint32_t program) {
-  Global& g = global();
-  std::lock_guard lock(g.mutex);
-  Shadow& sh = g.shadows[c->share().get()][program];
-  if (sh.program) CALL(glDeleteProgram, (sh.program));
-  sh = Shadow{};
-  sh.why = "it came from glProgramBinary (its shader sources are not known)";
+  auto none = std::make_shared<Shadow>();
+  none->why = "it came from glProgramBinary (its shader sources are not known)";
+  replaceShadow(c, program, std::move(none));
 }
 
 }  // namespace restyle::intercept::glsl

@@ -45,14 +45,6 @@ void programUsed(Context* c, GLuint program) {
   c->vertexStage().program = GLuint(current);
 }
 
-// The indices of the draws of a glMultiDraw*: their total count.
-uint64_t sum(const GLsizei* counts, GLsizei n) {
-  uint64_t total = 0;
-  if (counts)
-    for (GLsizei i = 0; i < n; ++i) total += counts[i] > 0 ? uint64_t(counts[i]) : 0;
-  return total;
-}
-
 uint64_t positive(GLsizei n) { return n > 0 ? uint64_t(n) : 0; }
 
 namespace glsl = restyle::intercept::glsl;
