@@ -12,9 +12,8 @@ Programs (all in Debian or built here):
   - es2gears_x11 (mesa-utils): GLES 2 through EGL, GLSL programs and vertex
     buffers, captured after their vertex stage: native, passthrough, the
     overlay with toon without and with --skip-app-draws.
-  - glmark2 (glmark2-x11) at 640x480, its build (a horse, 7k triangles) and
-    shading:phong (a cat, 14k triangles) scenes: GLSL programs, the same
-    configurations as es2gears.
+  (glmark2 is measured by bench/glmark2.py: it reaches its swap through a
+  loader that swapcount.c does not see.)
 
 Every run preloads bench/swapcount.c (built here with cc) into the program,
 natively too, which counts frames at the program's swap (or glFinish) for
@@ -38,7 +37,7 @@ librestyle.so's share of the CPU samples under perf (at most 3%; "not
 judged" without perf).
 
 Usage: overhead.py BUILD_DIR [--rounds N] [--seconds S] [--warmup S]
-                   [--sizes WxH,...] [--only glxgears,demo,es2gears,glmark2] [--pairs N]
+                   [--sizes WxH,...] [--only glxgears,demo,es2gears] [--pairs N]
 Prints Markdown tables on stdout, progress on stderr.
 """
 import argparse
@@ -193,10 +192,6 @@ def configurations(a, build):
     shader_programs = []
     if "es2gears" in only and shutil.which("es2gears_x11"):
         shader_programs.append(("es2gears_x11 (GLES 2, EGL)", ["es2gears_x11"]))
-    if "glmark2" in only and shutil.which("glmark2"):
-        for scene in ("build:use-vbo=true", "shading:shading=phong"):
-            shader_programs.append(("glmark2 %s 640x480" % scene.split(":")[0],
-                                    ["glmark2", "-s", "640x480", "-b", scene + ":duration=100000"]))
     for name, prog in shader_programs:
         cfgs.append((name, "native", prog, None, False))
         cfgs.append((name, "passthrough", prog, ["--present", "passthrough"], False))
@@ -213,7 +208,7 @@ def main():
     ap.add_argument("--seconds", type=float, default=3.0)
     ap.add_argument("--warmup", type=float, default=1.5)
     ap.add_argument("--sizes", default="640x480,1280x720")
-    ap.add_argument("--only", default="glxgears,demo,es2gears,glmark2")
+    ap.add_argument("--only", default="glxgears,demo,es2gears")
     ap.add_argument("--pairs", type=int, default=3)
     a = ap.parse_args()
     cfgs = configurations(a, os.path.abspath(a.build))
