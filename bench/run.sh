@@ -129,9 +129,10 @@ librestyle.so's share of the CPU samples under \`perf record\` (at most 3%;
   \`GL_RASTERIZER_DISCARD\` (intercept/skip.h).
 - restyle-demo (OSMesa): *inplace*, since OSMesa has no window for an
   overlay; inplace draws on the program's thread.
-- es2gears_x11 (mesa-utils-bin, GLES 2 through EGL, shaders): passthrough
-  only; restyle's overlay needs a GLX window. It shows what the layer costs
-  a program it cannot restyle.
+- es2gears_x11 (mesa-utils, GLES 2 through EGL, GLSL programs): its draws
+  are captured after their vertex shader (intercept/glsl/) and its EGL
+  window gets the overlay, with toon without and with --skip-app-draws.
+  glmark2's scenes are measured by bench/glmark2.py (docs/glsl-programs.md).
 
 DOC
   # shellcheck disable=SC2086
