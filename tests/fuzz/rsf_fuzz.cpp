@@ -33,9 +33,12 @@ using restyle::scene::Stream;
 }
 
 constexpr size_t kFileHeader = 16, kBatchBytes = 52;
-constexpr size_t kPadAt = 2, kPadBytes = 6;
-// The frame header: 60 bytes in version 1, 80 (with the clear colour) from version 2.
-size_t frameHeader(uint32_t version) { return version >= 2 ? 80 : 60; }
+// A batch's padding: 6 bytes from offset 2; from version 3 its first byte is
+// the eye space, and 5 bytes from offset 3 are padding.
+size_t padAt(uint32_t version) { return version >= 3 ? 3 : 2; }
+// The frame header: 60 bytes in version 1, 80 (with the clear colour) in
+// version 2, 108 (with the draws not captured) from version 3.
+size_t frameHeader(uint32_t version) { return version >= 3 ? 108 : version == 2 ? 80 : 60; }
 
 std::vector<uint8_t> serializeCapture(const std::vector<Stream>& frames,
                                       uint32_t version = restyle::scene::kRsfVersion) {
@@ -55,7 +58,7 @@ void zeroPads(std::vector<uint8_t>& bytes, const std::vector<Stream>& frames, ui
     at += frameHeader(version);
     for (size_t b = 0; b < s.batches.size(); ++b, at += kBatchBytes) {
       if (at + kBatchBytes > bytes.size()) fail("batch table runs past the input");
-      std::memset(bytes.data() + at + kPadAt, 0, kPadBytes);
+      std::memset(bytes.data() + at + padAt(version), 0, 8 - padAt(version));  // the padding ends at byte 8
     }
     at += s.transforms.size() * sizeof(restyle::scene::Transform) +
           s.states.size() * sizeof(restyle::scene::RenderState) + s.data.size() * sizeof(float) +
@@ -166,9 +169,13 @@ Stream streamFrom(const uint8_t* data, size_t size) {
     s.indices[at] = in.get<uint32_t>();
   }
   // Last, so that older inputs keep their meaning: the clear colour and
-  // flag (zero, as before, once the input runs out).
+  // flag, then the draws not captured and the batches' eye spaces (zero,
+  // as before, once the input runs out).
   for (float& c : s.clear_color) c = in.get<float>();
   s.cleared = in.get<uint8_t>() & 1;
+  for (uint32_t& d : s.not_captured.draws) d = in.get<uint32_t>();
+  s.not_captured.vertices = in.get<uint64_t>();
+  for (restyle::scene::Batch& b : s.batches) b.eye_space = restyle::scene::EyeSpace(in.get<uint8_t>() % 5);
   return s;
 }
 
@@ -215,6 +222,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (version < 2)
     for (const Stream& s : frames)
       if (s.cleared || s.clear_color != std::array<float, 4>{0, 0, 0, 0}) fail("a version 1 frame has a clear colour");
+  if (version < 3)
+    for (const Stream& s : frames) {
+      if (s.not_captured.total() || s.not_captured.vertices) fail("an old frame has draws not captured");
+      for (const restyle::scene::Batch& b : s.batches)
+        if (b.eye_space != restyle::scene::EyeSpace::FixedFunction) fail("an old frame's batch has an eye space");
+    }
 
   // The writer gives back the bytes that were read.
   std::vector<uint8_t> again = serializeCapture(frames, version);
