@@ -235,6 +235,20 @@ class OverlayE2E : public ::testing::Test {
     if (children) XFree(children);
     return found;
   }
+  // For seconds: the screen at rect shows the program's own image and no
+  // overlay window is viewable (never blank).
+  ::testing::AssertionResult programSeenFor(const Rect& rect, double seconds) const {
+    const auto until = Clock::now() + std::chrono::duration<double>(seconds);
+    while (Clock::now() < until) {
+      Screen s;
+      if (auto g = grab(s); !g) return g;
+      const Look l = lookAt(s, rect);
+      if (!(l.clear > 0.3 && l.white < 0.01))
+        return ::testing::AssertionFailure() << "not the program's own image: " << l.str();
+      if (!viewableOverlays().empty()) return ::testing::AssertionFailure() << "an overlay window is shown";
+    }
+    return ::testing::AssertionSuccess();
+  }
   // The overlay windows that are viewable now.
   static std::vector<Window> viewableOverlays() {
     std::vector<Window> shown;
@@ -516,14 +530,7 @@ TEST_F(OverlayE2E, AProgramNotCapturedIsSeenAsItDrawsAndTheOverlayComesBackWithG
     last = c.err();
     return last.find("draws with GLSL programs were not captured") != std::string::npos;
   })) << c.err();
-  const auto until = Clock::now() + std::chrono::seconds(2);
-  while (Clock::now() < until) {
-    Screen s;
-    ASSERT_TRUE(grab(s));
-    const Look l = lookAt(s, rect);
-    ASSERT_TRUE(programsOwn(l) && l.white < 0.01) << "the program's own image: " << l.str() << "\n" << c.err();
-    ASSERT_TRUE(viewableOverlays().empty()) << "an overlay window is shown over a frame with nothing to draw";
-  }
+  ASSERT_TRUE(programSeenFor(rect, 2.0)) << c.err();
   // The program draws its cube the fixed-function way: the overlay comes
   // with the styled cube; back to the geometry shader: it goes again.
   touch("to-ff");
@@ -559,14 +566,7 @@ TEST_F(OverlayE2E, DrawsRefusedByTheFaultLeaveTheProgramVisible) {
     return last.find("draws refused by RESTYLE_FAULT=refuse-draws were not captured") != std::string::npos;
   })) << c.err();
   // Past --skip-app-draws' warm-up: nothing is skipped, nothing covers the program.
-  const auto until = Clock::now() + std::chrono::seconds(2);
-  while (Clock::now() < until) {
-    Screen s;
-    ASSERT_TRUE(grab(s));
-    const Look l = lookAt(s, rect);
-    ASSERT_TRUE(programsOwn(l)) << "the program's own image: " << l.str() << "\n" << c.err();
-    ASSERT_TRUE(viewableOverlays().empty()) << "an overlay window is shown";
-  }
+  ASSERT_TRUE(programSeenFor(rect, 2.0)) << c.err();
   touch("quit");
   ASSERT_TRUE(c.wait(kTimeout));
   EXPECT_EQ(c.exitCode(), 0) << c.err();
