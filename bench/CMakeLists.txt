@@ -58,3 +58,10 @@ endif()
 add_executable(restyle_bench_fov fov.cpp ${CMAKE_SOURCE_DIR}/tests/unit/frame_testing.cpp)
 target_link_libraries(restyle_bench_fov PRIVATE restyle_mirror restyle_scene restyle_warnings)
 target_include_directories(restyle_bench_fov PRIVATE ${CMAKE_SOURCE_DIR})
+
+# Capture after the vertex stage (issue 13): a GLSL program of 100k and 1M
+# vertices (OSMesa) natively, under the layer passing through, and recording
+# (every draw captured), side by side in one run.
+add_executable(restyle_bench_capture capture.cpp)
+target_link_libraries(restyle_bench_capture PRIVATE PkgConfig::OSMESA restyle_warnings)
+target_include_directories(restyle_bench_capture PRIVATE ${CMAKE_SOURCE_DIR})
