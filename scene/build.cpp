@@ -128,12 +128,15 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
   w.stamp = 0;
   StepTimer timer(f);
 
-  // Ranges: a new one where the modelview (or the projection) changes.
+  // Ranges: a new one where the modelview (or the projection) changes, and
+  // one for each draw captured after its vertex stage (its positions are in
+  // eye space: the modelview says nothing of where one object ends).
   std::vector<ObjectRange>& ranges = w.ranges;
   ranges.clear();
+  auto captured = [&s](uint32_t b) { return s.batches[b].eye_space != EyeSpace::FixedFunction; };
   for (uint32_t b = 0; b < s.batches.size(); ++b) {
     const Transform& t = s.transforms[s.batches[b].transform];
-    if (!ranges.empty()) {
+    if (!ranges.empty() && !captured(b) && !captured(ranges.back().first_batch)) {
       const Transform& prev = s.transforms[s.batches[ranges.back().first_batch].transform];
       if (prev.modelview == t.modelview && prev.projection == t.projection && prev.viewport == t.viewport) {
         ranges.back().batch_count++;
@@ -144,13 +147,14 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
   }
   const size_t nr = ranges.size();
   // Objects: a new one where the modelview changes (the papers'
-  // assumption); a projection change alone continues the object.
+  // assumption), and one per captured draw; a projection change alone
+  // continues the object.
   std::vector<uint32_t>& object_of = w.object_of_range;
   object_of.assign(nr, 0);
   uint32_t object_count = 0;
   for (size_t i = 0; i < nr; ++i) {
-    const bool same = i > 0 && s.transforms[ranges[i].transform].modelview ==
-                                   s.transforms[ranges[i - 1].transform].modelview;
+    const bool same = i > 0 && !captured(ranges[i].first_batch) && !captured(ranges[i - 1].first_batch) &&
+                      s.transforms[ranges[i].transform].modelview == s.transforms[ranges[i - 1].transform].modelview;
     if (!same) ++object_count;
     object_of[i] = object_count - 1;
   }

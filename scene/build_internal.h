@@ -173,7 +173,9 @@ struct FrameCache::Mesh {
 };
 
 // The fingerprint of batches [first, first + count) that object ids come
-// from: their vertex data, indices, counts, primitives and attribute sets.
+// from: their vertex data, indices, counts, primitives and attribute sets;
+// for batches captured after a vertex stage, their source (the draw and
+// the hash of its input data) in place of their eye-space vertices.
 uint64_t objectFingerprint(const Stream& s, const ObjectRange& o);
 // The same content hashed faster, for the cache's keys (large ones in two
 // halves on two threads; the same value either way).

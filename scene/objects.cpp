@@ -238,7 +238,14 @@ uint64_t objectFingerprint(const Stream& s, const ObjectRange& o) {
   for (uint32_t b = 0; b < o.batch_count; ++b) {
     const Batch& bt = s.batches[o.first_batch + b];
     const uint32_t stride = layoutOf(bt.attribs).stride;
-    h = hashBytes(s.vertices(bt), size_t(bt.vertex_count) * stride * sizeof(float), h);
+    if (bt.eye_space != EyeSpace::FixedFunction) {
+      // Captured after its vertex stage: its vertices are in eye space and
+      // move with it; its source (the draw and its input data) does not.
+      const uint64_t words[2] = {uint64_t(bt.source.id) << 32 | bt.source.version, bt.vertex_count};
+      h = hashBytes(words, sizeof words, h);
+    } else {
+      h = hashBytes(s.vertices(bt), size_t(bt.vertex_count) * stride * sizeof(float), h);
+    }
     h = hashBytes(s.batchIndices(bt), size_t(bt.index_count) * 4, h ^ (uint64_t(bt.primitive) << 40 | bt.attribs));
   }
   return h;

@@ -50,6 +50,10 @@ constexpr uint32_t kSourceKindCount = 4;
 // Where a batch came from, for caching across frames: a display list's id and
 // version, or a buffer object's id and version (the vertex buffer; 0 when the
 // vertices came from client memory). Immediate mode and client arrays have id 0.
+// A batch captured after a vertex stage (eye_space other than FixedFunction)
+// has its draw's identity as id (program, vertex arrays, call arguments) and
+// the hash of the draw's input vertex data when first seen as version, kind
+// BufferObject (ClientArray where some of its data came from client memory).
 struct Source {
   SourceKind kind = SourceKind::Immediate;
   uint32_t id = 0;
