@@ -31,6 +31,8 @@ add_library(restyle_layer SHARED
   skip.cpp
   glsl/hooks_stage.cpp
   glsl/capture.cpp
+  glsl/inputs.cpp
+  glsl/shadow.cpp
   empty.cpp
   hooks_glx.cpp
   hooks_egl.cpp

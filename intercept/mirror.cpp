@@ -899,7 +899,13 @@ void Context::unrecordedDraws(uint32_t draws, uint64_t vertices) {
 
 void Context::emit(scene::Primitive prim, uint32_t attribs, const float* verts, uint32_t nverts, const uint32_t* idx,
                    uint32_t nidx, scene::Source source) {
-  if (!recording() || (!captured_transform_ && uncapturable(nverts)) || !reserveFrameVertices(nverts)) return;
+  if (float* out = emitSpace(prim, attribs, nverts, idx, nidx, source))
+    std::memcpy(out, verts, size_t(nverts) * scene::layoutOf(attribs).stride * sizeof(float));
+}
+
+float* Context::emitSpace(scene::Primitive prim, uint32_t attribs, uint32_t nverts, const uint32_t* idx, uint32_t nidx,
+                          scene::Source source) {
+  if (!recording() || (!captured_transform_ && uncapturable(nverts)) || !reserveFrameVertices(nverts)) return nullptr;
   recordTransform();
   if (state_dirty_ || stream_.states.empty()) {
     if (state_.enables & scene::kEnableColorMaterial) {
@@ -921,7 +927,9 @@ void Context::emit(scene::Primitive prim, uint32_t attribs, const float* verts, 
   }
   const uint32_t stride = scene::layoutOf(attribs).stride;
   scene::Batch* last = stream_.batches.empty() ? nullptr : &stream_.batches.back();
-  const bool merge = last && last->primitive == prim && last->attribs == attribs && last->source == source &&
+  // A captured draw is a batch (and an object) of its own.
+  const bool merge = last && !captured_transform_ && last->primitive == prim && last->attribs == attribs &&
+                     last->source == source &&
                      last->eye_space == captured_eye_space_ &&
                      last->transform == transform_index_ && last->state == state_index_ &&
                      uint64_t(last->vertex_count) + nverts < (1ull << 31);
@@ -939,10 +947,15 @@ void Context::emit(scene::Primitive prim, uint32_t attribs, const float* verts, 
     stream_.batches.push_back(b);
     last = &stream_.batches.back();
   }
-  stream_.data.insert(stream_.data.end(), verts, verts + size_t(nverts) * stride);
-  for (uint32_t i = 0; i < nidx; ++i) stream_.indices.push_back(base + idx[i]);
+  const size_t at = stream_.data.size();
+  stream_.data.resize(at + size_t(nverts) * stride);
+  const size_t first = stream_.indices.size();
+  stream_.indices.resize(first + nidx);
+  uint32_t* out = stream_.indices.data() + first;
+  for (uint32_t i = 0; i < nidx; ++i) out[i] = base + idx[i];
   last->vertex_count += nverts;
   last->index_count += nidx;
+  return stream_.data.data() + at;
 }
 
 void Context::endFrame(scene::FrameEnd reason, bool always) {
@@ -964,6 +977,7 @@ void Context::endFrame(scene::FrameEnd reason, bool always) {
   stream_.context = number_;
   stream_.end = reason;
   submitFrame(stream_, frame_dropped_);
+  ++frames_ended_;
   stream_.clear();
   transform_dirty_ = state_dirty_ = true;
   frame_dropped_ = false;

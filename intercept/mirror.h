@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <unordered_map>
@@ -177,9 +178,17 @@ class Context {
   // decomposed by mode; with has_restart, elements equal to restart split
   // the runs (primitive restart). Elements out of the range are an error:
   // nothing is recorded.
+  // source: the draw's identity (capture.h); each captured draw is a batch
+  // and an object of its own.
   void drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t count, uint32_t lo, const float* vertices,
                     uint32_t nvertices, uint32_t attribs, const std::array<float, 16>& projection,
-                    scene::EyeSpace eye_space, bool has_restart, uint32_t restart);
+                    scene::EyeSpace eye_space, bool has_restart, uint32_t restart, scene::Source source = {});
+  // The same, with the vertices written by `write` straight into the Stream
+  // (nvertices of them, layout of attribs); not called when nothing is recorded.
+  using VertexWriter = std::function<void(float* out)>;
+  void drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t count, uint32_t lo, uint32_t nvertices,
+                    uint32_t attribs, const VertexWriter& write, const std::array<float, 16>& projection,
+                    scene::EyeSpace eye_space, bool has_restart, uint32_t restart, scene::Source source);
   // The reason draws made now cannot be recorded (a shader stage, or
   // RESTYLE_FAULT=refuse-draws), if there is one.
   bool stageReason(scene::NotCaptured& why) const;
@@ -187,6 +196,8 @@ class Context {
   // Ends the frame: hands the Stream to the sink (layer.cpp) and starts a
   // new one. Unless always, an empty frame is not handed on.
   void endFrame(scene::FrameEnd reason, bool always);
+  // How many frames this context has handed on (the number of the one being recorded).
+  uint64_t framesEnded() const { return frames_ended_; }
 
   // The current Stream (for tests).
   const scene::Stream& stream() const { return stream_; }
@@ -223,6 +234,11 @@ class Context {
 
   void emit(scene::Primitive prim, uint32_t attribs, const float* verts, uint32_t nverts, const uint32_t* idx,
             uint32_t nidx, scene::Source source);
+  // emit() without the vertices: returns where in the Stream its nverts
+  // vertices (interleaved, layout of attribs) go, for the caller to write;
+  // nullptr when nothing is recorded.
+  float* emitSpace(scene::Primitive prim, uint32_t attribs, uint32_t nverts, const uint32_t* idx, uint32_t nidx,
+                   scene::Source source);
   scene::Source sourceOr(scene::Source s) const;
   bool reserveFrameVertices(uint64_t n);
 
@@ -292,6 +308,7 @@ class Context {
   int list_depth_ = 0;
   scene::Source list_source_;
 
+  uint64_t frames_ended_ = 0;
   // The frame being recorded.
   scene::Stream stream_;
   bool transform_dirty_ = true, state_dirty_ = true, frame_dropped_ = false, ended_by_read_ = false;

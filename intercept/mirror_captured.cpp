@@ -1,30 +1,69 @@
 // Draws captured after their vertex stage (intercept/glsl/capture.h), handed
 // to the mirror as eye-space positions with the program's own elements.
+#include <cstring>
+
 #include "intercept/assemble.h"
 #include "intercept/mirror.h"
 
 namespace restyle::intercept {
 
-void Context::drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t count, uint32_t lo,
-                           const float* vertices, uint32_t nvertices, uint32_t attribs,
-                           const std::array<float, 16>& projection, scene::EyeSpace eye_space, bool has_restart,
-                           uint32_t restart) {
-  if (!isPrimitiveMode(mode) || nvertices == 0 || (attribs & ~scene::kAttribAllMask)) return;
-  for (uint32_t i = 0; i < count; ++i)
-    if ((!has_restart || elements[i] != restart) && (elements[i] < lo || elements[i] - lo >= nvertices)) return;
-  // Each run between restarts decomposes on its own, into local indices.
-  std::vector<uint32_t>& out = scratch_indices_;
-  std::vector<uint32_t>& run = scratch_remap_;
+namespace {
+
+// The draw's primitives as local vertex numbers (element - lo) into out;
+// false when an element lies outside lo .. lo + n - 1. Each run between
+// restarts decomposes on its own.
+bool localElements(uint32_t mode, const uint32_t* elements, uint32_t count, uint32_t lo, uint32_t n, bool has_restart,
+                   uint32_t restart, std::vector<uint32_t>& out, std::vector<uint32_t>& run) {
   out.clear();
+  if (mode == kGlTriangles) {
+    // The common case, in one pass; a restart (or a bad element) found
+    // takes the general way.
+    out.resize(count - count % 3);
+    uint32_t bad = 0;
+    for (size_t i = 0; i < out.size(); ++i) {
+      const uint32_t v = elements[i] - lo;
+      bad |= v >= n;
+      out[i] = v;
+    }
+    for (uint32_t i = uint32_t(out.size()); i < count; ++i) bad |= elements[i] - lo >= n;
+    if (!bad) return true;
+    out.clear();
+  }
+  for (uint32_t i = 0; i < count; ++i)
+    if ((!has_restart || elements[i] != restart) && elements[i] - lo >= n) return false;
   for (uint32_t start = 0; start < count;) {
     uint32_t end = start;
     while (end < count && !(has_restart && elements[end] == restart)) ++end;
     run.clear();
-    const uint32_t n = decompose(mode, end - start, run);
-    for (uint32_t k = 0; k < n; ++k) out.push_back(elements[start + run[k]] - lo);
+    const uint32_t k = decompose(mode, end - start, run);
+    const size_t at = out.size();
+    out.resize(at + k);
+    for (uint32_t j = 0; j < k; ++j) out[at + j] = elements[start + run[j]] - lo;
     start = end + 1;
   }
-  if (out.empty()) return;
+  return true;
+}
+
+}  // namespace
+
+void Context::drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t count, uint32_t lo,
+                           const float* vertices, uint32_t nvertices, uint32_t attribs,
+                           const std::array<float, 16>& projection, scene::EyeSpace eye_space, bool has_restart,
+                           uint32_t restart, scene::Source source) {
+  const size_t floats = size_t(nvertices) * scene::layoutOf(attribs & scene::kAttribAllMask).stride;
+  drawCaptured(
+      mode, elements, count, lo, nvertices, attribs,
+      [&](float* out) { std::memcpy(out, vertices, floats * sizeof(float)); }, projection, eye_space, has_restart,
+      restart, source);
+}
+
+void Context::drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t count, uint32_t lo, uint32_t nvertices,
+                           uint32_t attribs, const VertexWriter& write, const std::array<float, 16>& projection,
+                           scene::EyeSpace eye_space, bool has_restart, uint32_t restart, scene::Source source) {
+  if (!isPrimitiveMode(mode) || nvertices == 0 || (attribs & ~scene::kAttribAllMask)) return;
+  std::vector<uint32_t>& out = scratch_indices_;
+  if (!localElements(mode, elements, count, lo, nvertices, has_restart, restart, out, scratch_remap_) || out.empty())
+    return;
   scene::Transform t;
   for (int i = 0; i < 16; ++i) t.modelview[i] = (i % 5 == 0) ? 1.0f : 0.0f;
   t.projection = projection;
@@ -32,8 +71,8 @@ void Context::drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t cou
   t.depth_range = depth_range_;
   captured_transform_ = &t;
   captured_eye_space_ = eye_space;
-  emit(primitiveOf(mode), attribs, vertices, nvertices, out.data(), uint32_t(out.size()),
-       {scene::SourceKind::ClientArray, 0, 0});
+  if (float* at = emitSpace(primitiveOf(mode), attribs, nvertices, out.data(), uint32_t(out.size()), source))
+    write(at);
   captured_transform_ = nullptr;
   captured_eye_space_ = scene::EyeSpace::FixedFunction;
 }

@@ -9,6 +9,8 @@ namespace {
 
 using D4 = std::array<double, 16>;
 
+constexpr uint32_t kFitSamples = 16384;  // positions the near/far fit looks at
+
 // The inverse of a 4x4 matrix (cofactors), false when singular.
 bool invert(const Mat4& m, D4& out) {
   D4 a;
@@ -100,10 +102,12 @@ Camera findCamera(const std::vector<Mat4>& candidates, const float* clip, uint32
       return cam;
     }
   cam.projection = Mat4{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-  // Least squares z = a w + b over the positions.
+  // Least squares z = a w + b over the positions (at most kFitSamples of
+  // them, spread over the draw).
+  const uint32_t step = std::max<uint32_t>(1, n / kFitSamples);
   double sw = 0, sz = 0, sww = 0, swz = 0, wmin = INFINITY, wmax = -INFINITY;
   uint32_t m = 0;
-  for (uint32_t i = 0; i < n; ++i) {
+  for (uint32_t i = 0; i < n; i += step) {
     const float* c = clip + size_t(i) * stride;
     if (!std::isfinite(c[2]) || !std::isfinite(c[3])) continue;
     sw += c[3];
@@ -122,7 +126,7 @@ Camera findCamera(const std::vector<Mat4>& candidates, const float* clip, uint32
   }
   const double a = (m * swz - sw * sz) / denom, b = (sz - a * sw) / m;
   double worst = 0;
-  for (uint32_t i = 0; i < n; ++i) {
+  for (uint32_t i = 0; i < n; i += step) {
     const float* c = clip + size_t(i) * stride;
     if (std::isfinite(c[2]) && std::isfinite(c[3]))
       worst = std::max(worst, std::fabs(c[2] - (a * c[3] + b)) / std::max(1.0, std::fabs(double(c[3]))));
@@ -142,17 +146,31 @@ Camera findCamera(const std::vector<Mat4>& candidates, const float* clip, uint32
   return cam;
 }
 
+bool invertible(const Mat4& p) {
+  D4 inv;
+  return invert(p, inv);
+}
+
 bool toEye(const Mat4& p, float* clip, uint32_t n, uint32_t stride) {
+  return toEye(p, clip, n, stride, clip, stride);
+}
+
+bool toEye(const Mat4& p, const float* clip, uint32_t n, uint32_t stride, float* eye, uint32_t eye_stride) {
   D4 inv;
   if (!invert(p, inv)) return false;
+  // In float, as GL computed the clip positions.
+  float m[16];
+  for (int i = 0; i < 16; ++i) m[i] = float(inv[i]);
   for (uint32_t i = 0; i < n; ++i) {
-    float* c = clip + size_t(i) * stride;
-    const auto e = apply(inv, c);
-    const double w = e[3] != 0 ? e[3] : 1e-30;
-    c[0] = float(e[0] / w);
-    c[1] = float(e[1] / w);
-    c[2] = float(e[2] / w);
-    c[3] = 1;
+    const float* c = clip + size_t(i) * stride;
+    const float x = c[0], y = c[1], z = c[2], w = c[3];
+    const float ew = m[3] * x + m[7] * y + m[11] * z + m[15] * w;
+    const float r = 1.0f / (ew != 0 ? ew : 1e-30f);
+    float* e = eye + size_t(i) * eye_stride;
+    e[0] = (m[0] * x + m[4] * y + m[8] * z + m[12] * w) * r;
+    e[1] = (m[1] * x + m[5] * y + m[9] * z + m[13] * w) * r;
+    e[2] = (m[2] * x + m[6] * y + m[10] * z + m[14] * w) * r;
+    e[3] = 1;
   }
   return true;
 }

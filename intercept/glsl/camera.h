@@ -39,9 +39,13 @@ struct Camera {
 
 // Chooses the projection for n clip positions (x y z w each, 4 floats apart
 // by stride floats) among candidates, else fits one for the viewport's
-// aspect (width / height) and fov_degrees (vertical).
+// aspect (width / height) and fov_degrees (vertical). The fit looks at up
+// to 16384 positions spread over the draw.
 Camera findCamera(const std::vector<Mat4>& candidates, const float* clip, uint32_t n, uint32_t stride, float aspect,
                   float fov_degrees);
+
+// Whether p has an inverse (toEye needs one).
+bool invertible(const Mat4& p);
 
 // Whether p explains the clip positions (the test findCamera applies).
 bool explains(const Mat4& p, const float* clip, uint32_t n, uint32_t stride);
@@ -49,5 +53,7 @@ bool explains(const Mat4& p, const float* clip, uint32_t n, uint32_t stride);
 // eye = P^-1 * clip for each position, written as x y z 1 (4 floats apart
 // by stride floats, in place). False (nothing written) when P is singular.
 bool toEye(const Mat4& p, float* clip, uint32_t n, uint32_t stride);
+// The same, written to eye (x y z 1, eye_stride floats apart) instead.
+bool toEye(const Mat4& p, const float* clip, uint32_t n, uint32_t stride, float* eye, uint32_t eye_stride);
 
 }  // namespace restyle::intercept::glsl
