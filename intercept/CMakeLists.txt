@@ -37,6 +37,7 @@ add_library(restyle_layer SHARED
   hooks_osmesa.cpp
   present.cpp
   inplace.cpp
+  inplace_shader.cpp
   overlay.cpp
   control.cpp
 )

@@ -1,7 +1,8 @@
 // The inplace present mode: the styled image is written into the program's
-// own framebuffer (the back buffer before the real glXSwapBuffers, the
-// single buffer or OSMesa buffer before the real glFinish) with the real
-// glDrawPixels, on the frame's thread, with the program's context current.
+// own framebuffer (the back buffer before the real glXSwapBuffers or
+// eglSwapBuffers, the single buffer or OSMesa buffer before the real
+// glFinish), on the frame's thread, with the program's context current. On
+// compatibility contexts (this file) with the real glDrawPixels.
 //
 // Everything the drawing touches is put back before returning:
 //   - glPushAttrib(GL_ALL_ATTRIB_BITS) / glPushClientAttrib(GL_CLIENT_PIXEL_STORE_BIT)
@@ -31,8 +32,11 @@
 // or copy: what the program reads back stays its own image), a display list
 // is being compiled, an attribute stack is full, the current program is
 // flagged for deletion (unbinding it would delete it), transform feedback is
-// active, or the context was lost. Core-profile and OpenGL ES contexts have
-// no glDrawPixels: an error, and the presenter falls back to passthrough.
+// active, or the context was lost.
+// Core-profile and OpenGL ES contexts have no glDrawPixels and no attribute
+// stacks: showInplace reads their pending errors and hands them to
+// inplace_shader.cpp, which draws the image as a textured triangle with a
+// program of the layer's own and puts back by hand what it changes.
 // The layer's calls go through realProc, so the mirror never records them.
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/gl.h>
@@ -45,6 +49,7 @@
 #include <vector>
 
 #include "intercept/dispatch.h"
+#include "intercept/inplace.h"
 #include "intercept/layer.h"
 #include "intercept/log.h"
 #include "intercept/present.h"
@@ -59,25 +64,11 @@
 
 namespace restyle::intercept {
 
-namespace {
+namespace inplace {
 
-#define REAL(name) reinterpret_cast<decltype(&::name)>(realProc(Cmd::name))
-// Calls a void command when the GL library has it.
-#define CALL(name, args)                    \
-  do {                                      \
-    if (auto fn_ = REAL(name)) fn_ args;    \
-  } while (0)
-
-// Logs a message once per process (skips are not failures: no fallback).
 void logOnce(std::atomic<bool>& flag, const char* what) {
   if (!flag.exchange(true)) log("inplace: %s", what);
 }
-
-struct Caps {
-  int major = 0, minor = 0;
-  bool es = false;
-  bool at_least(int a, int b) const { return major > a || (major == a && minor >= b); }
-};
 
 bool hasExtension(const Caps& caps, const char* name) {
   if (caps.major >= 3) {
@@ -104,9 +95,36 @@ bool hasExtension(const Caps& caps, const char* name) {
   return false;
 }
 
-// The drawable's size in pixels, for scaling an image of another size
-// (RESTYLE_SIZE) over it; false when it cannot be told.
-bool drawableSize(const FrameTarget& target, GLint& w, GLint& h) {
+namespace {
+
+// EGL, typed by hand (EGL's headers would bring in Xlib's macros).
+using EglGetCurrentDisplay = void* (*)();
+using EglGetCurrentSurface = void* (*)(int32_t);
+using EglQuerySurface = unsigned (*)(void*, void*, int32_t, int32_t*);
+constexpr int32_t kEglDraw = 0x3059, kEglWidth = 0x3057, kEglHeight = 0x3056, kEglRenderBuffer = 0x3086,
+                  kEglBackBuffer = 0x3084;
+
+// eglQuerySurface of the current draw surface; false without one.
+bool queryEglSurface(int32_t attribute, int32_t& value) {
+  static RealSymbol display_symbol("eglGetCurrentDisplay"), surface_symbol("eglGetCurrentSurface"),
+      query_symbol("eglQuerySurface");
+  const auto display = reinterpret_cast<EglGetCurrentDisplay>(display_symbol.get());
+  const auto surface = reinterpret_cast<EglGetCurrentSurface>(surface_symbol.get());
+  const auto query = reinterpret_cast<EglQuerySurface>(query_symbol.get());
+  if (!display || !surface || !query) return false;
+  void* d = display();
+  void* s = surface(kEglDraw);
+  return d && s && query(d, s, attribute, &value) != 0;
+}
+
+}  // namespace
+
+bool eglBackBuffered() {
+  int32_t buffer = 0;
+  return queryEglSurface(kEglRenderBuffer, buffer) && buffer == kEglBackBuffer;
+}
+
+bool drawableSize(const FrameTarget& target, int& w, int& h) {
   if (target.api == uint8_t(Context::Api::Glx) && target.display && target.drawable) {
     // glXQueryDrawable (GLX 1.3), typed by hand: the X headers' macros
     // (None, Bool, Status, Always) would clash with the layer's names.
@@ -121,6 +139,14 @@ bool drawableSize(const FrameTarget& target, GLint& w, GLint& h) {
         h = GLint(qh);
         return true;
       }
+    }
+  }
+  if (target.api == uint8_t(Context::Api::Egl)) {
+    int32_t ew = 0, eh = 0;
+    if (queryEglSurface(kEglWidth, ew) && queryEglSurface(kEglHeight, eh) && ew > 0 && eh > 0) {
+      w = ew;
+      h = eh;
+      return true;
     }
   }
   if (target.api == uint8_t(Context::Api::OSMesa)) {
@@ -144,6 +170,15 @@ bool drawableSize(const FrameTarget& target, GLint& w, GLint& h) {
   h = vp[1] + vp[3];
   return true;
 }
+
+}  // namespace inplace
+
+namespace {
+
+using inplace::Caps;
+using inplace::hasExtension;
+using inplace::logOnce;
+using inplace::Pending;
 
 // Raises `e` again without changing any state; false for the codes no call
 // can raise harmlessly.
@@ -212,6 +247,23 @@ bool raiseAgain(GLenum e, const Caps& caps) {
   }
 }
 
+void restoreErrors(const Pending& pending, const Caps& caps) {
+  if (pending.n == 0) return;
+  static std::atomic<bool> lost_error{false};
+  bool debug = false;
+  if (caps.at_least(4, 3) || hasExtension(caps, "GL_KHR_debug")) {
+    debug = REAL(glIsEnabled)(GL_DEBUG_OUTPUT);
+    if (debug) REAL(glDisable)(GL_DEBUG_OUTPUT);
+  }
+  for (int i = 0; i < pending.n; ++i)
+    if (!raiseAgain(GLenum(pending.codes[i]), caps)) {
+      char what[96];
+      std::snprintf(what, sizeof what, "the program's pending GL error 0x%04x could not be kept", pending.codes[i]);
+      logOnce(lost_error, what);
+    }
+  if (debug) REAL(glEnable)(GL_DEBUG_OUTPUT);
+}
+
 struct Saved {
   GLint program = 0, pipeline = 0, draw_fbo = 0, read_fbo = 0, unpack = 0, active_texture = GL_TEXTURE0;
   bool debug_output = false;
@@ -219,120 +271,44 @@ struct Saved {
   GLfloat projection[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
 };
 
-}  // namespace
+// What a compatibility context has of the state glDrawPixels depends on.
+struct CompatFeatures {
+  bool shaders = false, pipelines = false, fbo = false, fbo_ext = false, pbo = false, debug = false;
+  bool multitexture = false, window_pos = false, imaging = false;
+};
 
-bool showInplace(const vk::Pixels& px, const FrameTarget& target, std::string& error) {
-  if (px.width == 0 || px.height == 0 || px.rgba.size() != size_t(px.width) * px.height * 4) {
-    error = "no image to show";
-    return false;
-  }
-  auto getError = REAL(glGetError);
-  auto getString = REAL(glGetString);
+CompatFeatures compatFeaturesOf(const Caps& caps) {
+  CompatFeatures f;
+  f.shaders = caps.at_least(2, 0);
+  f.pipelines = caps.at_least(4, 1) || hasExtension(caps, "GL_ARB_separate_shader_objects");
+  f.fbo = caps.at_least(3, 0) || hasExtension(caps, "GL_ARB_framebuffer_object");
+  f.fbo_ext = !f.fbo && hasExtension(caps, "GL_EXT_framebuffer_object");
+  f.pbo = caps.at_least(2, 1) || hasExtension(caps, "GL_ARB_pixel_buffer_object");
+  f.debug = caps.at_least(4, 3) || hasExtension(caps, "GL_KHR_debug");
+  f.multitexture = caps.at_least(1, 3);
+  f.window_pos = caps.at_least(1, 4) || hasExtension(caps, "GL_ARB_window_pos");
+  f.imaging = hasExtension(caps, "GL_ARB_imaging");
+  return f;
+}
+
+// Frames left as the program drew them (true): a display list being
+// compiled, a full attribute stack, the current program flagged for
+// deletion, transform feedback active. s.program is read here.
+bool leaveAloneCompat(const Caps& caps, const CompatFeatures& f, Saved& s) {
   auto getIntegerv = REAL(glGetIntegerv);
-  auto getBooleanv = REAL(glGetBooleanv);
-  auto enable = REAL(glEnable);
-  auto disable = REAL(glDisable);
-  auto isEnabled = REAL(glIsEnabled);
-  auto pushAttrib = REAL(glPushAttrib);
-  auto popAttrib = REAL(glPopAttrib);
-  auto pushClientAttrib = REAL(glPushClientAttrib);
-  auto popClientAttrib = REAL(glPopClientAttrib);
-  auto drawPixels = REAL(glDrawPixels);
-  auto pixelStorei = REAL(glPixelStorei);
-  auto pixelZoom = REAL(glPixelZoom);
-  auto pixelTransferf = REAL(glPixelTransferf);
-  auto pixelTransferi = REAL(glPixelTransferi);
-  auto drawBuffer = REAL(glDrawBuffer);
-  auto colorMask = REAL(glColorMask);
-  if (!getError || !getString || !getIntegerv || !getBooleanv || !enable || !disable || !isEnabled || !pushAttrib ||
-      !popAttrib || !pushClientAttrib || !popClientAttrib || !drawPixels || !pixelStorei || !pixelZoom ||
-      !pixelTransferf || !pixelTransferi || !drawBuffer || !colorMask) {
-    error = "the GL library lacks the fixed-function calls inplace needs (glDrawPixels, glPushAttrib, ...)";
-    return false;
-  }
-
-  // The program's pending errors, before any call of ours can add one.
-  // glGetError without a context may answer forever: at most 8.
-  GLenum pending[8];
-  int npending = 0;
-  bool lost = false;
-  for (int i = 0; i < 8; ++i) {
-    const GLenum e = getError();
-    if (e == GL_NO_ERROR) break;
-    if (e == GL_CONTEXT_LOST) lost = true;
-    pending[npending++] = e;
-  }
-  if (lost) {
-    static std::atomic<bool> once{false};
-    logOnce(once, "the GL context was lost; frames are left as the program drew them");
-    return true;
-  }
-
-  const auto* version = reinterpret_cast<const char*>(getString(GL_VERSION));
-  if (!version) {
-    error = "no GL context is current at the end of the frame";
-    return false;
-  }
-  Caps caps;
-  if (std::strncmp(version, "OpenGL ES", 9) == 0) caps.es = true;
-  std::sscanf(caps.es ? version + std::strcspn(version, "0123456789") : version, "%d.%d", &caps.major, &caps.minor);
-
-  static std::atomic<bool> lost_error{false};
-  auto restoreErrors = [&] {
-    if (npending == 0) return;
-    bool debug = false;
-    if (caps.at_least(4, 3) || hasExtension(caps, "GL_KHR_debug")) {
-      debug = isEnabled(GL_DEBUG_OUTPUT);
-      if (debug) disable(GL_DEBUG_OUTPUT);
-    }
-    for (int i = 0; i < npending; ++i)
-      if (!raiseAgain(pending[i], caps)) {
-        char what[96];
-        std::snprintf(what, sizeof what, "the program's pending GL error 0x%04x could not be kept", pending[i]);
-        logOnce(lost_error, what);
-      }
-    if (debug) enable(GL_DEBUG_OUTPUT);
-  };
-
-  if (caps.es) {
-    error = std::string("inplace needs a compatibility context (this is ") + version + ")";
-    return false;
-  }
-  bool core = false;
-  if (caps.at_least(3, 2)) {
-    GLint mask = 0;
-    getIntegerv(GL_CONTEXT_PROFILE_MASK, &mask);
-    core = (mask & GL_CONTEXT_CORE_PROFILE_BIT) != 0;
-  } else if (caps.major == 3 && caps.minor == 1) {
-    core = !hasExtension(caps, "GL_ARB_compatibility");
-  }
-  if (core) {
-    restoreErrors();
-    error = std::string("inplace needs a compatibility context (this is a core profile, OpenGL ") + version + ")";
-    return false;
-  }
-
-  // Frames left as the program drew them.
   GLint list = 0, attrib_depth = 0, attrib_max = 0, client_depth = 0, client_max = 0;
   getIntegerv(GL_LIST_INDEX, &list);
   getIntegerv(GL_ATTRIB_STACK_DEPTH, &attrib_depth);
   getIntegerv(GL_MAX_ATTRIB_STACK_DEPTH, &attrib_max);
   getIntegerv(GL_CLIENT_ATTRIB_STACK_DEPTH, &client_depth);
   getIntegerv(GL_MAX_CLIENT_ATTRIB_STACK_DEPTH, &client_max);
-  if (list != 0) {
-    restoreErrors();
-    return true;
-  }
+  if (list != 0) return true;
   if (attrib_depth >= attrib_max || client_depth >= client_max) {
     static std::atomic<bool> once{false};
     logOnce(once, "the program's attribute stack is full; such frames are left as the program drew them");
-    restoreErrors();
     return true;
   }
-
-  Saved s;
-  const bool shaders = caps.at_least(2, 0);
-  if (shaders) {
+  if (f.shaders) {
     getIntegerv(GL_CURRENT_PROGRAM, &s.program);
     if (s.program != 0) {
       GLint deleted = GL_FALSE;
@@ -340,7 +316,6 @@ bool showInplace(const vk::Pixels& px, const FrameTarget& target, std::string& e
       if (deleted) {
         static std::atomic<bool> once{false};
         logOnce(once, "the current GL program is flagged for deletion; such frames are left as the program drew them");
-        restoreErrors();
         return true;
       }
     }
@@ -349,66 +324,23 @@ bool showInplace(const vk::Pixels& px, const FrameTarget& target, std::string& e
     GLint active = 0, paused = 0;
     getIntegerv(GL_TRANSFORM_FEEDBACK_BUFFER_ACTIVE, &active);
     getIntegerv(GL_TRANSFORM_FEEDBACK_BUFFER_PAUSED, &paused);
-    if (active && !paused) {
-      restoreErrors();
-      return true;
-    }
+    if (active && !paused) return true;
   }
-  const bool pipelines = caps.at_least(4, 1) || hasExtension(caps, "GL_ARB_separate_shader_objects");
-  if (pipelines) getIntegerv(GL_PROGRAM_PIPELINE_BINDING, &s.pipeline);
-  const bool fbo = caps.at_least(3, 0) || hasExtension(caps, "GL_ARB_framebuffer_object");
-  const bool fbo_ext = !fbo && hasExtension(caps, "GL_EXT_framebuffer_object");
-  if (fbo) getIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &s.draw_fbo);
-  if (fbo_ext) getIntegerv(GL_FRAMEBUFFER_BINDING_EXT, &s.draw_fbo);
-  const bool pbo = caps.at_least(2, 1) || hasExtension(caps, "GL_ARB_pixel_buffer_object");
-  if (pbo) getIntegerv(GL_PIXEL_UNPACK_BUFFER_BINDING, &s.unpack);
-  const bool debug = caps.at_least(4, 3) || hasExtension(caps, "GL_KHR_debug");
-  if (debug) s.debug_output = isEnabled(GL_DEBUG_OUTPUT);
-  const bool multitexture = caps.at_least(1, 3);
-  if (multitexture) getIntegerv(GL_ACTIVE_TEXTURE, &s.active_texture);
-  const bool window_pos = caps.at_least(1, 4) || hasExtension(caps, "GL_ARB_window_pos");
+  return false;
+}
 
-  // Where the image goes, and its scale.
-  GLfloat zoom_x = 1, zoom_y = 1;
-  GLint dw = GLint(px.width), dh = GLint(px.height);
-  if (!config().present.size.empty() && drawableSize(target, dw, dh)) {
-    zoom_x = GLfloat(dw) / GLfloat(px.width);
-    zoom_y = GLfloat(dh) / GLfloat(px.height);
-  }
+// A capability turned off, to turn on again by hand after glPopAttrib.
+struct Cap {
+  GLint unit;  // the texture unit of a texturing enable, else -1
+  GLenum cap;
+};
 
-  // --- set up
-  auto bindProgramFramebuffer = [&] {
-    if (fbo && s.draw_fbo) CALL(glBindFramebuffer, (GL_DRAW_FRAMEBUFFER, GLuint(s.draw_fbo)));
-    if (fbo_ext && s.draw_fbo) CALL(glBindFramebufferEXT, (GL_FRAMEBUFFER_EXT, GLuint(s.draw_fbo)));
-  };
-  if (fbo && s.draw_fbo) CALL(glBindFramebuffer, (GL_DRAW_FRAMEBUFFER, 0));
-  if (fbo_ext && s.draw_fbo) CALL(glBindFramebufferEXT, (GL_FRAMEBUFFER_EXT, 0));
-  // GL_DOUBLEBUFFER is the draw framebuffer's: asked of the default one.
-  GLboolean doublebuffer = GL_FALSE;
-  getBooleanv(GL_DOUBLEBUFFER, &doublebuffer);
-  if (target.api == uint8_t(Context::Api::Glx) && doublebuffer && !target.drawable) {
-    // The frame ended before its swap (a read-back or a copy): the program
-    // reads its own image, and the swap that follows shows it.
-    bindProgramFramebuffer();
-    restoreErrors();
-    return true;
-  }
-  if (debug && s.debug_output) disable(GL_DEBUG_OUTPUT);
-  pushAttrib(GL_ALL_ATTRIB_BITS);
-  pushClientAttrib(GL_CLIENT_PIXEL_STORE_BIT);
-  if (s.program) CALL(glUseProgram, (0));
-  if (s.pipeline) CALL(glBindProgramPipeline, (0));
-  if (s.unpack) CALL(glBindBuffer, (GL_PIXEL_UNPACK_BUFFER, 0));
-
-  // Every capability turned off is turned on again by hand after glPopAttrib:
-  // some are in no attribute group (GL_RASTERIZER_DISCARD), and Mesa's
-  // glPopAttrib leaves others (GL_COLOR_SUM) as they were set.
-  struct Cap {
-    GLint unit;  // the texture unit of a texturing enable, else -1
-    GLenum cap;
-  };
-  thread_local std::vector<Cap> turned_off;
-  turned_off.clear();
+// Every capability that would change what glDrawPixels writes, turned off
+// and listed: some are in no attribute group (GL_RASTERIZER_DISCARD), and
+// Mesa's glPopAttrib leaves others (GL_COLOR_SUM) as they were set.
+void turnOffCompat(const Caps& caps, const CompatFeatures& f, std::vector<Cap>& turned_off) {
+  auto isEnabled = REAL(glIsEnabled);
+  auto disable = REAL(glDisable);
   GLint unit_now = -1;
   auto off = [&](GLenum cap) {
     if (!isEnabled(cap)) return;
@@ -432,8 +364,7 @@ bool showInplace(const vk::Pixels& px, const FrameTarget& target, std::string& e
   if (hasExtension(caps, "GL_ARB_fragment_program")) off(GL_FRAGMENT_PROGRAM_ARB);
   if (hasExtension(caps, "GL_ATI_fragment_shader")) off(GL_FRAGMENT_SHADER_ATI);
   if (hasExtension(caps, "GL_EXT_depth_bounds_test")) off(GL_DEPTH_BOUNDS_TEST_EXT);
-  const bool imaging = hasExtension(caps, "GL_ARB_imaging");
-  if (imaging)
+  if (f.imaging)
     for (GLenum cap : {GLenum(GL_COLOR_TABLE), GLenum(GL_POST_CONVOLUTION_COLOR_TABLE),
                        GLenum(GL_POST_COLOR_MATRIX_COLOR_TABLE), GLenum(GL_CONVOLUTION_1D), GLenum(GL_CONVOLUTION_2D),
                        GLenum(GL_SEPARABLE_2D), GLenum(GL_HISTOGRAM), GLenum(GL_MINMAX)})
@@ -443,9 +374,9 @@ bool showInplace(const vk::Pixels& px, const FrameTarget& target, std::string& e
   const bool rect = caps.at_least(3, 1) || hasExtension(caps, "GL_ARB_texture_rectangle") ||
                     hasExtension(caps, "GL_NV_texture_rectangle");
   GLint units = 1;
-  if (multitexture) getIntegerv(GL_MAX_TEXTURE_UNITS, &units);
+  if (f.multitexture) REAL(glGetIntegerv)(GL_MAX_TEXTURE_UNITS, &units);
   units = units < 1 ? 1 : units > 32 ? 32 : units;
-  auto activeTexture = multitexture ? REAL(glActiveTexture) : nullptr;
+  auto activeTexture = f.multitexture ? REAL(glActiveTexture) : nullptr;
   for (GLint u = 0; u < units; ++u) {
     if (activeTexture) activeTexture(GLenum(GL_TEXTURE0 + u));
     else if (u > 0) break;
@@ -456,14 +387,27 @@ bool showInplace(const vk::Pixels& px, const FrameTarget& target, std::string& e
     if (cube) off(GL_TEXTURE_CUBE_MAP);
     if (rect) off(GL_TEXTURE_RECTANGLE);
   }
+  if (f.window_pos) return;
+  // GL 1.3 and older draw at a raster position through the matrices.
+  GLint planes = 6;
+  REAL(glGetIntegerv)(GL_MAX_CLIP_PLANES, &planes);
   unit_now = -1;
-  colorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-  drawBuffer(doublebuffer ? GL_BACK : GL_FRONT);
+  for (GLint i = 0; i < planes && i < 64; ++i) off(GLenum(GL_CLIP_PLANE0 + i));
+  if (hasExtension(caps, "GL_ARB_vertex_program")) off(GL_VERTEX_PROGRAM_ARB);
+}
+
+// Pixel transfer and unpack state that passes the bytes through unchanged,
+// and the zoom (both under the attribute stacks).
+void setPixelPath(const Caps& caps, bool doublebuffer, GLfloat zoom_x, GLfloat zoom_y) {
+  auto pixelStorei = REAL(glPixelStorei);
+  auto pixelTransferf = REAL(glPixelTransferf);
+  REAL(glColorMask)(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  REAL(glDrawBuffer)(doublebuffer ? GL_BACK : GL_FRONT);
   for (GLenum p : {GLenum(GL_RED_SCALE), GLenum(GL_GREEN_SCALE), GLenum(GL_BLUE_SCALE), GLenum(GL_ALPHA_SCALE)})
     pixelTransferf(p, 1.0f);
   for (GLenum p : {GLenum(GL_RED_BIAS), GLenum(GL_GREEN_BIAS), GLenum(GL_BLUE_BIAS), GLenum(GL_ALPHA_BIAS)})
     pixelTransferf(p, 0.0f);
-  pixelTransferi(GL_MAP_COLOR, GL_FALSE);
+  REAL(glPixelTransferi)(GL_MAP_COLOR, GL_FALSE);
   pixelStorei(GL_UNPACK_SWAP_BYTES, GL_FALSE);
   pixelStorei(GL_UNPACK_LSB_FIRST, GL_FALSE);
   pixelStorei(GL_UNPACK_ROW_LENGTH, 0);
@@ -474,20 +418,18 @@ bool showInplace(const vk::Pixels& px, const FrameTarget& target, std::string& e
     pixelStorei(GL_UNPACK_IMAGE_HEIGHT, 0);
     pixelStorei(GL_UNPACK_SKIP_IMAGES, 0);
   }
-  pixelZoom(zoom_x, zoom_y);
+  REAL(glPixelZoom)(zoom_x, zoom_y);
+}
 
-  GLfloat colour_matrix[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-  if (window_pos) {
+// The raster position at the window's corner (glWindowPos, or on GL 1.3
+// and older through identity matrices and a viewport over the drawable),
+// and an identity colour matrix; restoreRaster puts the matrices back.
+void setRaster(const CompatFeatures& f, GLint dw, GLint dh, Saved& s, GLfloat* colour_matrix) {
+  if (f.window_pos) {
     CALL(glWindowPos2i, (0, 0));
   } else {
-    // GL 1.3 and older: a raster position at the window's corner through
-    // identity matrices, a viewport over the drawable and no clip planes.
     CALL(glGetFloatv, (GL_MODELVIEW_MATRIX, s.modelview));
     CALL(glGetFloatv, (GL_PROJECTION_MATRIX, s.projection));
-    GLint planes = 6;
-    getIntegerv(GL_MAX_CLIP_PLANES, &planes);
-    for (GLint i = 0; i < planes && i < 64; ++i) off(GLenum(GL_CLIP_PLANE0 + i));
-    if (hasExtension(caps, "GL_ARB_vertex_program")) off(GL_VERTEX_PROGRAM_ARB);
     CALL(glMatrixMode, (GL_MODELVIEW));
     CALL(glLoadIdentity, ());
     CALL(glMatrixMode, (GL_PROJECTION));
@@ -495,33 +437,112 @@ bool showInplace(const vk::Pixels& px, const FrameTarget& target, std::string& e
     CALL(glViewport, (0, 0, dw, dh));
     CALL(glRasterPos2f, (-1.0f, -1.0f));
   }
-  if (imaging) {
+  if (f.imaging) {
     CALL(glGetFloatv, (GL_COLOR_MATRIX, colour_matrix));
     CALL(glMatrixMode, (GL_COLOR));
     CALL(glLoadIdentity, ());
   }
+}
 
-  // GL wants the bottom row first.
-  thread_local std::vector<uint8_t> flipped;
-  const size_t row = size_t(px.width) * 4;
-  flipped.resize(px.rgba.size());
-  for (uint32_t y = 0; y < px.height; ++y)
-    std::memcpy(flipped.data() + size_t(y) * row, px.rgba.data() + size_t(px.height - 1 - y) * row, row);
-  drawPixels(GLsizei(px.width), GLsizei(px.height), GL_RGBA, GL_UNSIGNED_BYTE, flipped.data());
-
-  // --- restore
-  if (imaging) CALL(glLoadMatrixf, (colour_matrix));  // matrix mode is GL_COLOR
-  if (!window_pos) {
+void restoreRaster(const CompatFeatures& f, const Saved& s, const GLfloat* colour_matrix) {
+  if (f.imaging) CALL(glLoadMatrixf, (colour_matrix));  // matrix mode is GL_COLOR
+  if (!f.window_pos) {
     CALL(glMatrixMode, (GL_PROJECTION));
     CALL(glLoadMatrixf, (s.projection));
     CALL(glMatrixMode, (GL_MODELVIEW));
     CALL(glLoadMatrixf, (s.modelview));
   }
-  popClientAttrib();
-  popAttrib();
+}
+
+// The image, bottom row first as GL wants it.
+void drawImage(const vk::Pixels& px) {
+  thread_local std::vector<uint8_t> flipped;
+  const size_t row = size_t(px.width) * 4;
+  flipped.resize(px.rgba.size());
+  for (uint32_t y = 0; y < px.height; ++y)
+    std::memcpy(flipped.data() + size_t(y) * row, px.rgba.data() + size_t(px.height - 1 - y) * row, row);
+  REAL(glDrawPixels)(GLsizei(px.width), GLsizei(px.height), GL_RGBA, GL_UNSIGNED_BYTE, flipped.data());
+}
+
+bool haveCompatCommands() {
+  const void* all[] = {realProc(Cmd::glGetIntegerv), realProc(Cmd::glGetBooleanv), realProc(Cmd::glEnable), realProc(Cmd::glDisable), realProc(Cmd::glIsEnabled),
+                       realProc(Cmd::glPushAttrib), realProc(Cmd::glPopAttrib), realProc(Cmd::glPushClientAttrib), realProc(Cmd::glPopClientAttrib),
+                       realProc(Cmd::glDrawPixels), realProc(Cmd::glPixelStorei), realProc(Cmd::glPixelZoom), realProc(Cmd::glPixelTransferf),
+                       realProc(Cmd::glPixelTransferi), realProc(Cmd::glDrawBuffer), realProc(Cmd::glColorMask)};
+  for (const void* p : all)
+    if (!p) return false;
+  return true;
+}
+
+// Inplace on a compatibility context: glDrawPixels under the attribute stacks.
+bool showWithDrawPixels(const vk::Pixels& px, const FrameTarget& target, const Caps& caps, const Pending& pending,
+                        std::string& error) {
+  if (!haveCompatCommands()) {
+    error = "the GL library lacks the fixed-function calls inplace needs (glDrawPixels, glPushAttrib, ...)";
+    return false;
+  }
+  auto getIntegerv = REAL(glGetIntegerv);
+  const CompatFeatures f = compatFeaturesOf(caps);
+  Saved s;
+  if (leaveAloneCompat(caps, f, s)) {
+    restoreErrors(pending, caps);
+    return true;
+  }
+  if (f.pipelines) getIntegerv(GL_PROGRAM_PIPELINE_BINDING, &s.pipeline);
+  if (f.fbo) getIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &s.draw_fbo);
+  if (f.fbo_ext) getIntegerv(GL_FRAMEBUFFER_BINDING_EXT, &s.draw_fbo);
+  if (f.pbo) getIntegerv(GL_PIXEL_UNPACK_BUFFER_BINDING, &s.unpack);
+  if (f.debug) s.debug_output = REAL(glIsEnabled)(GL_DEBUG_OUTPUT);
+  if (f.multitexture) getIntegerv(GL_ACTIVE_TEXTURE, &s.active_texture);
+
+  // Where the image goes, and its scale.
+  GLfloat zoom_x = 1, zoom_y = 1;
+  int dw = int(px.width), dh = int(px.height);
+  if (!config().present.size.empty() && inplace::drawableSize(target, dw, dh)) {
+    zoom_x = GLfloat(dw) / GLfloat(px.width);
+    zoom_y = GLfloat(dh) / GLfloat(px.height);
+  }
+
+  // --- set up
+  auto bindProgramFramebuffer = [&] {
+    if (f.fbo && s.draw_fbo) CALL(glBindFramebuffer, (GL_DRAW_FRAMEBUFFER, GLuint(s.draw_fbo)));
+    if (f.fbo_ext && s.draw_fbo) CALL(glBindFramebufferEXT, (GL_FRAMEBUFFER_EXT, GLuint(s.draw_fbo)));
+  };
+  if (f.fbo && s.draw_fbo) CALL(glBindFramebuffer, (GL_DRAW_FRAMEBUFFER, 0));
+  if (f.fbo_ext && s.draw_fbo) CALL(glBindFramebufferEXT, (GL_FRAMEBUFFER_EXT, 0));
+  // GL_DOUBLEBUFFER is the draw framebuffer's: asked of the default one.
+  GLboolean doublebuffer = GL_FALSE;
+  REAL(glGetBooleanv)(GL_DOUBLEBUFFER, &doublebuffer);
+  if (doublebuffer && !target.at_swap) {
+    // The frame ended before its swap (a read-back or a copy): the program
+    // reads its own image, and the swap that follows shows it.
+    bindProgramFramebuffer();
+    restoreErrors(pending, caps);
+    return true;
+  }
+  if (f.debug && s.debug_output) REAL(glDisable)(GL_DEBUG_OUTPUT);
+  REAL(glPushAttrib)(GL_ALL_ATTRIB_BITS);
+  REAL(glPushClientAttrib)(GL_CLIENT_PIXEL_STORE_BIT);
+  if (s.program) CALL(glUseProgram, (0));
+  if (s.pipeline) CALL(glBindProgramPipeline, (0));
+  if (s.unpack) CALL(glBindBuffer, (GL_PIXEL_UNPACK_BUFFER, 0));
+  thread_local std::vector<Cap> turned_off;
+  turned_off.clear();
+  turnOffCompat(caps, f, turned_off);
+  setPixelPath(caps, doublebuffer, zoom_x, zoom_y);
+  GLfloat colour_matrix[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  setRaster(f, GLint(dw), GLint(dh), s, colour_matrix);
+
+  drawImage(px);
+
+  // --- restore
+  restoreRaster(f, s, colour_matrix);
+  REAL(glPopClientAttrib)();
+  REAL(glPopAttrib)();
+  auto activeTexture = f.multitexture ? REAL(glActiveTexture) : nullptr;
   for (const Cap& c : turned_off) {
     if (c.unit >= 0) activeTexture(GLenum(GL_TEXTURE0 + c.unit));
-    enable(c.cap);
+    REAL(glEnable)(c.cap);
   }
   if (activeTexture) activeTexture(GLenum(s.active_texture));
   if (s.unpack) CALL(glBindBuffer, (GL_PIXEL_UNPACK_BUFFER, GLuint(s.unpack)));
@@ -532,12 +553,12 @@ bool showInplace(const vk::Pixels& px, const FrameTarget& target, std::string& e
   // Our own errors, then the program's again.
   GLenum ours = GL_NO_ERROR;
   for (int i = 0; i < 8; ++i) {
-    const GLenum e = getError();
+    const GLenum e = REAL(glGetError)();
     if (e == GL_NO_ERROR) break;
     if (ours == GL_NO_ERROR) ours = e;
   }
-  restoreErrors();
-  if (debug && s.debug_output) enable(GL_DEBUG_OUTPUT);
+  restoreErrors(pending, caps);
+  if (f.debug && s.debug_output) REAL(glEnable)(GL_DEBUG_OUTPUT);
   if (ours != GL_NO_ERROR) {
     char what[96];
     std::snprintf(what, sizeof what, "GL error 0x%04x while drawing the styled image", ours);
@@ -545,6 +566,60 @@ bool showInplace(const vk::Pixels& px, const FrameTarget& target, std::string& e
     return false;
   }
   return true;
+}
+
+// The context's version and profile.
+Caps capsOf(const char* version) {
+  Caps caps;
+  if (std::strncmp(version, "OpenGL ES", 9) == 0) caps.es = true;
+  std::sscanf(caps.es ? version + std::strcspn(version, "0123456789") : version, "%d.%d", &caps.major, &caps.minor);
+  if (caps.es) return caps;
+  if (caps.at_least(3, 2)) {
+    GLint mask = 0;
+    REAL(glGetIntegerv)(GL_CONTEXT_PROFILE_MASK, &mask);
+    caps.core = (mask & GL_CONTEXT_CORE_PROFILE_BIT) != 0;
+  } else if (caps.major == 3 && caps.minor == 1) {
+    caps.core = !hasExtension(caps, "GL_ARB_compatibility");
+  }
+  return caps;
+}
+
+}  // namespace
+
+bool showInplace(const vk::Pixels& px, const FrameTarget& target, std::string& error) {
+  if (px.width == 0 || px.height == 0 || px.rgba.size() != size_t(px.width) * px.height * 4) {
+    error = "no image to show";
+    return false;
+  }
+  auto getError = REAL(glGetError);
+  auto getString = REAL(glGetString);
+  if (!getError || !getString || !REAL(glGetIntegerv)) {
+    error = "the GL library lacks glGetError, glGetString or glGetIntegerv";
+    return false;
+  }
+  // The program's pending errors, before any call of ours can add one.
+  // glGetError without a context may answer forever: at most 8.
+  Pending pending;
+  bool lost = false;
+  for (int i = 0; i < 8; ++i) {
+    const GLenum e = getError();
+    if (e == GL_NO_ERROR) break;
+    if (e == GL_CONTEXT_LOST) lost = true;
+    pending.codes[pending.n++] = e;
+  }
+  if (lost) {
+    static std::atomic<bool> once{false};
+    logOnce(once, "the GL context was lost; frames are left as the program drew them");
+    return true;
+  }
+  const auto* version = reinterpret_cast<const char*>(getString(GL_VERSION));
+  if (!version) {
+    error = "no GL context is current at the end of the frame";
+    return false;
+  }
+  const Caps caps = capsOf(version);
+  if (caps.es || caps.core) return inplace::showWithShader(px, target, caps, pending, error);
+  return showWithDrawPixels(px, target, caps, pending, error);
 }
 
 }  // namespace restyle::intercept

@@ -645,6 +645,7 @@ uint64_t presentFrame(const PresentConfig& c, const scene::Stream& stream, const
   if (pid != g_owner) return 0;
   const bool draw = g_seen.fetch_add(1) % c.every == 0;
   FrameTarget where = target;
+  where.at_swap = stream.end == scene::FrameEnd::SwapBuffers;
   if (c.mode == PresentMode::Overlay) {
     // A frame the program ended by reading its pixels back (glReadPixels
     // before its swap: the layer then ends no frame at that swap) names no

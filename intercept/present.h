@@ -55,6 +55,9 @@ struct FrameTarget {
   uint8_t api = 0;             // Context::Api
   void* display = nullptr;     // GLX: the Display*
   unsigned long drawable = 0;  // GLX: the X window swapped (a GLXWindow's X window)
+  // The frame ends at a buffer swap (scene::FrameEnd::SwapBuffers), not at a
+  // read-back, copy or glFinish: inplace draws into a back buffer only then.
+  bool at_swap = false;
   // GLX: XDisplayString(display), read on the program's thread when the
   // frame ended; the overlay uses it where the Display may be closed by then.
   std::string display_name;
