@@ -71,6 +71,13 @@ restyle_e2e_test(restyle_inplace_e2e_tests TIMEOUT 120
   SOURCES inplace_e2e_test.cpp ${CMAKE_SOURCE_DIR}/tests/vk/image_compare.cpp
   LIBS restyle_vk
   DEPENDS restyle-demo app_glx_loop app_inplace_state app_inplace_state_glx)
+# Inplace on OpenGL ES and core-profile contexts (inplace_shader_e2e_test.cpp):
+# app_glsl_core, app_gles (also as a real ES 2.0 context) and es2gears_x11
+# under Xvfb, their windows read back with XGetImage; the programs' output
+# unchanged.
+restyle_e2e_test(restyle_inplace_shader_e2e_tests TIMEOUT 120 SOURCES inplace_shader_e2e_test.cpp
+  LIBS X11::X11
+  DEPENDS app_glsl_core app_gles)
 restyle_e2e_test(restyle_fault_e2e_tests TIMEOUT 120 SOURCES fault_e2e_test.cpp DEPENDS restyle-demo)
 
 # The overlay present mode under Xvfb (overlay_e2e_test.cpp): the overlay
