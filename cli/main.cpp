@@ -57,7 +57,7 @@ The layer (librestyle.so) can also be preloaded by hand; it reads:
                              inplace: write the styled frame into the program's own
                              back buffer before its swap (OSMesa and single-buffered:
                              its buffer, before glFinish), GL state left as it was;
-                             needs a compatibility-profile context. The RESTYLE_STYLE,
+                             compatibility, core-profile and OpenGL ES contexts. The RESTYLE_STYLE,
                              _SIZE, _MSAA, _EVERY, _DEVICE, _STATS settings apply to it too;
                              overlay: a borderless window of its own over each program
                              window (GLX, or EGL on X11), following its moves and resizes, never taking
