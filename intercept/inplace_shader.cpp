@@ -57,7 +57,7 @@ namespace {
 // One context's objects (0: not made yet).
 struct Objects {
   GLuint program = 0, texture = 0, buffer = 0, vao = 0;
-  GLuint probe = 0;  // a shader object, never attached: glGetProgramiv of it raises GL_INVALID_OPERATION
+  GLuint probe = 0;               // a shader object, never attached: glGetProgramiv of it raises GL_INVALID_OPERATION
   GLsizei width = 0, height = 0;  // the texture's size
   bool failed = false;
 };
@@ -198,23 +198,23 @@ struct ShaderSaved {
   GLint polygon_mode[2] = {GL_FILL, GL_FILL};
   bool debug_output = false;
   Attrib attrib;
-  std::vector<GLenum> turned_off;  // capabilities turned off (index 0 for the indexed ones)
+  std::vector<GLenum> turned_off;               // capabilities turned off (index 0 for the indexed ones)
   bool blend_off = false, scissor_off = false;  // index 0 of the indexed blend and scissor enables
 };
 
 // What this context has of the state the drawing changes.
 struct Features {
-  bool vaos = false;         // core, ES 3
-  bool samplers = false;     // GL 3.3, ES 3
-  bool unpack_rows = false;  // UNPACK_ROW_LENGTH and SKIP_*: ES 3, core
-  bool pbo = false;          // PIXEL_UNPACK_BUFFER: ES 3, core
-  bool fbo_draw = false;     // a separate draw framebuffer binding: ES 3, core
-  bool draw_buffers = false; // glDrawBuffers of the default framebuffer: ES 3 (core: glDrawBuffer)
-  bool indexed = false;      // glColorMaski, glEnablei(GL_BLEND): core 3.0+, ES 3.2
-  bool viewports = false;    // viewport arrays (glViewportIndexedf, glEnablei(GL_SCISSOR_TEST)): GL 4.1
-  bool divisor = false;      // ES 2: EXT/ANGLE/NV instanced arrays
-  bool debug = false;        // GL_DEBUG_OUTPUT: GL 4.3, ES 3.2, KHR_debug
-  bool swap_bytes = false;   // UNPACK_SWAP_BYTES and UNPACK_LSB_FIRST: core
+  bool vaos = false;          // core, ES 3
+  bool samplers = false;      // GL 3.3, ES 3
+  bool unpack_rows = false;   // UNPACK_ROW_LENGTH and SKIP_*: ES 3, core
+  bool pbo = false;           // PIXEL_UNPACK_BUFFER: ES 3, core
+  bool fbo_draw = false;      // a separate draw framebuffer binding: ES 3, core
+  bool draw_buffers = false;  // glDrawBuffers of the default framebuffer: ES 3 (core: glDrawBuffer)
+  bool indexed = false;       // glColorMaski, glEnablei(GL_BLEND): core 3.0+, ES 3.2
+  bool viewports = false;     // viewport arrays (glViewportIndexedf, glEnablei(GL_SCISSOR_TEST)): GL 4.1
+  bool divisor = false;       // ES 2: EXT/ANGLE/NV instanced arrays
+  bool debug = false;         // GL_DEBUG_OUTPUT: GL 4.3, ES 3.2, KHR_debug
+  bool swap_bytes = false;    // UNPACK_SWAP_BYTES and UNPACK_LSB_FIRST: core
 };
 
 Features featuresOf(const Caps& caps) {
@@ -225,7 +225,7 @@ Features featuresOf(const Caps& caps) {
   f.unpack_rows = f.pbo = f.fbo_draw = core || es3;
   f.draw_buffers = es3;
   f.indexed = core || (es3 && (caps.at_least(3, 2) || hasExtension(caps, "GL_OES_draw_buffers_indexed") ||
-                                hasExtension(caps, "GL_EXT_draw_buffers_indexed")));
+                               hasExtension(caps, "GL_EXT_draw_buffers_indexed")));
   f.viewports = core && (caps.at_least(4, 1) || hasExtension(caps, "GL_ARB_viewport_array"));
   f.divisor = caps.es && caps.major == 2 &&
               (hasExtension(caps, "GL_EXT_instanced_arrays") || hasExtension(caps, "GL_ANGLE_instanced_arrays") ||
@@ -250,8 +250,10 @@ void saveAttrib(const Features& f, Attrib& a) {
 void restoreAttrib(const Features& f, const Attrib& a) {
   REAL(glBindBuffer)(GL_ARRAY_BUFFER, GLuint(a.buffer));
   REAL(glVertexAttribPointer)(0, a.size, GLenum(a.type), GLboolean(a.normalized), a.stride, a.pointer);
-  if (a.enabled) REAL(glEnableVertexAttribArray)(0);
-  else REAL(glDisableVertexAttribArray)(0);
+  if (a.enabled)
+    REAL(glEnableVertexAttribArray)(0);
+  else
+    REAL(glDisableVertexAttribArray)(0);
   if (f.divisor) CALL(glVertexAttribDivisor, (0, GLuint(a.divisor)));
 }
 
@@ -275,7 +277,6 @@ void saveBindings(const Features& f, ShaderSaved& s) {
   }
   if (!f.vaos) saveAttrib(f, s.attrib);
 }
-
 
 // The capabilities that would change what the triangle writes, turned off
 // (and listed in s to be turned on again); those this context lacks are
@@ -310,8 +311,8 @@ void turnOff(const Caps& caps, const Features& f, ShaderSaved& s) {
   if (core ? caps.at_least(3, 2) : caps.at_least(3, 1)) off(GL_SAMPLE_MASK);
   if (core ? caps.at_least(4, 0) : caps.at_least(3, 2)) off(GL_SAMPLE_SHADING);
   if (core) {
-    for (GLenum cap : {GLenum(GL_MULTISAMPLE), GLenum(GL_FRAMEBUFFER_SRGB), GLenum(GL_POLYGON_SMOOTH),
-                       GLenum(GL_COLOR_LOGIC_OP)})
+    for (GLenum cap :
+         {GLenum(GL_MULTISAMPLE), GLenum(GL_FRAMEBUFFER_SRGB), GLenum(GL_POLYGON_SMOOTH), GLenum(GL_COLOR_LOGIC_OP)})
       off(cap);
   } else {
     if (hasExtension(caps, "GL_EXT_multisample_compatibility")) off(GL_MULTISAMPLE);
@@ -375,10 +376,14 @@ void restoreFixedState(const Caps& caps, const Features& f, bool doublebuffer, c
     REAL(glDrawBuffers)(1, &buffer);
   }
   const GLboolean* m = s.colour_mask;
-  if (f.indexed) REAL(glColorMaski)(0, m[0], m[1], m[2], m[3]);
-  else REAL(glColorMask)(m[0], m[1], m[2], m[3]);
-  if (f.viewports) REAL(glViewportIndexedfv)(0, s.viewport);
-  else REAL(glViewport)(GLint(s.viewport[0]), GLint(s.viewport[1]), GLsizei(s.viewport[2]), GLsizei(s.viewport[3]));
+  if (f.indexed)
+    REAL(glColorMaski)(0, m[0], m[1], m[2], m[3]);
+  else
+    REAL(glColorMask)(m[0], m[1], m[2], m[3]);
+  if (f.viewports)
+    REAL(glViewportIndexedfv)(0, s.viewport);
+  else
+    REAL(glViewport)(GLint(s.viewport[0]), GLint(s.viewport[1]), GLsizei(s.viewport[2]), GLsizei(s.viewport[3]));
 }
 
 // The unpack state glTexSubImage2D reads, set to tightly packed rows from
@@ -387,7 +392,7 @@ void setUnpack(const Features& f, const ShaderSaved& s) {
   auto store = REAL(glPixelStorei);
   if (s.unpack_buffer) REAL(glBindBuffer)(GL_PIXEL_UNPACK_BUFFER, 0);
   if (s.unpack[0] != 4) store(GL_UNPACK_ALIGNMENT, 4);
-  const GLenum names[6] = {GL_UNPACK_ALIGNMENT, GL_UNPACK_ROW_LENGTH, GL_UNPACK_SKIP_ROWS,
+  const GLenum names[6] = {GL_UNPACK_ALIGNMENT,   GL_UNPACK_ROW_LENGTH, GL_UNPACK_SKIP_ROWS,
                            GL_UNPACK_SKIP_PIXELS, GL_UNPACK_SWAP_BYTES, GL_UNPACK_LSB_FIRST};
   for (int i = 1; i < 6; ++i)
     if (s.unpack[i] != 0 && (i < 4 ? f.unpack_rows : f.swap_bytes)) store(names[i], 0);
@@ -395,7 +400,7 @@ void setUnpack(const Features& f, const ShaderSaved& s) {
 
 void restoreUnpack(const Features& f, const ShaderSaved& s) {
   auto store = REAL(glPixelStorei);
-  const GLenum names[6] = {GL_UNPACK_ALIGNMENT, GL_UNPACK_ROW_LENGTH, GL_UNPACK_SKIP_ROWS,
+  const GLenum names[6] = {GL_UNPACK_ALIGNMENT,   GL_UNPACK_ROW_LENGTH, GL_UNPACK_SKIP_ROWS,
                            GL_UNPACK_SKIP_PIXELS, GL_UNPACK_SWAP_BYTES, GL_UNPACK_LSB_FIRST};
   if (s.unpack[0] != 4) store(GL_UNPACK_ALIGNMENT, s.unpack[0]);
   for (int i = 1; i < 6; ++i)
@@ -475,7 +480,8 @@ Leave leaveAlone(const Caps& caps, GLint program) {
 void logLeave(Leave why) {
   static std::atomic<bool> query{false}, deleted{false};
   if (why == Leave::QueryActive)
-    logOnce(query, "a query of the program is active at the end of its frame; such frames are left as the program drew them");
+    logOnce(query,
+            "a query of the program is active at the end of its frame; such frames are left as the program drew them");
   if (why == Leave::ProgramDeleted)
     logOnce(deleted, "the current GL program is flagged for deletion; such frames are left as the program drew them");
 }
@@ -507,7 +513,8 @@ bool raiseAgain(GLenum e, const Caps& caps, Objects* o) {
       REAL(glClear)(0);
       return true;
     }
-    default: return false;
+    default:
+      return false;
   }
 }
 
@@ -538,24 +545,56 @@ GLenum ownErrors() {
 
 // Every command this file calls (the optional ones are checked where used).
 bool haveCommands(const Features& f) {
-  const void* all[] = {realProc(Cmd::glGetIntegerv), realProc(Cmd::glGetBooleanv), realProc(Cmd::glIsEnabled), realProc(Cmd::glEnable), realProc(Cmd::glDisable),
-                       realProc(Cmd::glGetError), realProc(Cmd::glCreateShader), realProc(Cmd::glShaderSource), realProc(Cmd::glCompileShader),
-                       realProc(Cmd::glGetShaderiv), realProc(Cmd::glGetShaderInfoLog), realProc(Cmd::glDeleteShader), realProc(Cmd::glCreateProgram),
-                       realProc(Cmd::glAttachShader), realProc(Cmd::glBindAttribLocation), realProc(Cmd::glLinkProgram), realProc(Cmd::glGetProgramiv),
-                       realProc(Cmd::glGetProgramInfoLog), realProc(Cmd::glDeleteProgram), realProc(Cmd::glUseProgram), realProc(Cmd::glUniform1i),
-                       realProc(Cmd::glGetUniformLocation), realProc(Cmd::glGenTextures), realProc(Cmd::glBindTexture), realProc(Cmd::glTexParameteri),
-                       realProc(Cmd::glTexImage2D), realProc(Cmd::glTexSubImage2D), realProc(Cmd::glGenBuffers), realProc(Cmd::glBindBuffer),
-                       realProc(Cmd::glBufferData), realProc(Cmd::glVertexAttribPointer), realProc(Cmd::glEnableVertexAttribArray),
-                       realProc(Cmd::glDisableVertexAttribArray), realProc(Cmd::glGetVertexAttribiv), realProc(Cmd::glGetVertexAttribPointerv),
-                       realProc(Cmd::glDrawArrays), realProc(Cmd::glViewport), realProc(Cmd::glColorMask), realProc(Cmd::glPixelStorei),
-                       realProc(Cmd::glActiveTexture), realProc(Cmd::glBindFramebuffer), realProc(Cmd::glCheckFramebufferStatus),
-                       realProc(Cmd::glClear), realProc(Cmd::glLineWidth)};
+  const void* all[] = {realProc(Cmd::glGetIntegerv),
+                       realProc(Cmd::glGetBooleanv),
+                       realProc(Cmd::glIsEnabled),
+                       realProc(Cmd::glEnable),
+                       realProc(Cmd::glDisable),
+                       realProc(Cmd::glGetError),
+                       realProc(Cmd::glCreateShader),
+                       realProc(Cmd::glShaderSource),
+                       realProc(Cmd::glCompileShader),
+                       realProc(Cmd::glGetShaderiv),
+                       realProc(Cmd::glGetShaderInfoLog),
+                       realProc(Cmd::glDeleteShader),
+                       realProc(Cmd::glCreateProgram),
+                       realProc(Cmd::glAttachShader),
+                       realProc(Cmd::glBindAttribLocation),
+                       realProc(Cmd::glLinkProgram),
+                       realProc(Cmd::glGetProgramiv),
+                       realProc(Cmd::glGetProgramInfoLog),
+                       realProc(Cmd::glDeleteProgram),
+                       realProc(Cmd::glUseProgram),
+                       realProc(Cmd::glUniform1i),
+                       realProc(Cmd::glGetUniformLocation),
+                       realProc(Cmd::glGenTextures),
+                       realProc(Cmd::glBindTexture),
+                       realProc(Cmd::glTexParameteri),
+                       realProc(Cmd::glTexImage2D),
+                       realProc(Cmd::glTexSubImage2D),
+                       realProc(Cmd::glGenBuffers),
+                       realProc(Cmd::glBindBuffer),
+                       realProc(Cmd::glBufferData),
+                       realProc(Cmd::glVertexAttribPointer),
+                       realProc(Cmd::glEnableVertexAttribArray),
+                       realProc(Cmd::glDisableVertexAttribArray),
+                       realProc(Cmd::glGetVertexAttribiv),
+                       realProc(Cmd::glGetVertexAttribPointerv),
+                       realProc(Cmd::glDrawArrays),
+                       realProc(Cmd::glViewport),
+                       realProc(Cmd::glColorMask),
+                       realProc(Cmd::glPixelStorei),
+                       realProc(Cmd::glActiveTexture),
+                       realProc(Cmd::glBindFramebuffer),
+                       realProc(Cmd::glCheckFramebufferStatus),
+                       realProc(Cmd::glClear),
+                       realProc(Cmd::glLineWidth)};
   for (const void* p : all)
     if (!p) return false;
   if (f.vaos && (!REAL(glGenVertexArrays) || !REAL(glBindVertexArray))) return false;
   if (f.samplers && !REAL(glBindSampler)) return false;
-  if (f.indexed && (!REAL(glIsEnabledi) || !REAL(glEnablei) || !REAL(glDisablei) || !REAL(glColorMaski) ||
-                    !REAL(glGetBooleani_v)))
+  if (f.indexed &&
+      (!REAL(glIsEnabledi) || !REAL(glEnablei) || !REAL(glDisablei) || !REAL(glColorMaski) || !REAL(glGetBooleani_v)))
     return false;
   if (f.viewports && (!REAL(glGetFloati_v) || !REAL(glViewportIndexedf) || !REAL(glViewportIndexedfv))) return false;
   if (f.draw_buffers && !REAL(glDrawBuffers)) return false;
@@ -583,8 +622,10 @@ void restoreAll(const Caps& caps, const Features& f, bool doublebuffer, const Sh
   if (s.sampler) REAL(glBindSampler)(0, GLuint(s.sampler));
   REAL(glActiveTexture)(GLenum(s.active_texture));
   restoreUnpack(f, s);
-  if (f.vaos) REAL(glBindVertexArray)(GLuint(s.vao));
-  else restoreAttrib(f, s.attrib);
+  if (f.vaos)
+    REAL(glBindVertexArray)(GLuint(s.vao));
+  else
+    restoreAttrib(f, s.attrib);
   REAL(glBindBuffer)(GL_ARRAY_BUFFER, GLuint(s.array_buffer));
   REAL(glUseProgram)(GLuint(s.program));
   restoreFixedState(caps, f, doublebuffer, s);
@@ -599,9 +640,9 @@ bool showWithShader(const vk::Pixels& px, const FrameTarget& target, const Caps&
   Objects* o = currentObjects();
   if (!haveCommands(f) || !o || o->failed) {
     if (o && haveCommands(f)) restoreErrors(pending, caps, f, o);
-    error = !o ? "no GL context the layer knows is current at the end of the frame"
-               : o->failed ? "the layer's GL objects could not be made in this context"
-                           : "the GL library lacks commands inplace needs (glCreateShader, glTexSubImage2D, ...)";
+    error = !o          ? "no GL context the layer knows is current at the end of the frame"
+            : o->failed ? "the layer's GL objects could not be made in this context"
+                        : "the GL library lacks commands inplace needs (glCreateShader, glTexSubImage2D, ...)";
     return false;
   }
   ShaderSaved s;

@@ -19,8 +19,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <string>
 #include <thread>
@@ -111,7 +111,8 @@ class InplaceShaderE2E : public ::testing::Test {
     Window child;
     int x = 0, y = 0;
     XTranslateCoordinates(dpy_, w, DefaultRootWindow(dpy_), 0, 0, &x, &y, &child);
-    XImage* img = XGetImage(dpy_, DefaultRootWindow(dpy_), x, y, unsigned(a.width), unsigned(a.height), AllPlanes, ZPixmap);
+    XImage* img =
+        XGetImage(dpy_, DefaultRootWindow(dpy_), x, y, unsigned(a.width), unsigned(a.height), AllPlanes, ZPixmap);
     if (!img) return false;
     uint64_t white = 0, dark = 0, coloured = 0, clear = 0;
     for (int j = 0; j < a.height; ++j)
@@ -144,7 +145,8 @@ class InplaceShaderE2E : public ::testing::Test {
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     } while (Clock::now() < until);
-    return ::testing::AssertionFailure() << name << "'s window did not look right within " << kPoll << " s; last: " << last;
+    return ::testing::AssertionFailure() << name << "'s window did not look right within " << kPoll
+                                         << " s; last: " << last;
   }
   // The program's own frames look like look_native, and styled inplace
   // like look_styled; a second, finite run under inplace prints what the
@@ -211,9 +213,10 @@ TEST_F(InplaceShaderE2E, Es2gearsShowsTheToonGears) {
   const std::string gears = findInPath("es2gears_x11");
   if (gears.empty()) GTEST_SKIP() << "es2gears_x11 is not installed (mesa-utils)";
   // es2gears' own frame: coloured gears on black.
-  check("es2gears", {gears}, {}, [](const Look& l) { return l.dark > 0.4 && l.white < 0.01 && l.coloured > 0.1; },
-        // Toon: white paper around the gears' colours, with dark outlines.
-        [](const Look& l) { return l.white > 0.3 && l.coloured > 0.1 && l.dark > 0.005 && l.dark < 0.3; });
+  check(
+      "es2gears", {gears}, {}, [](const Look& l) { return l.dark > 0.4 && l.white < 0.01 && l.coloured > 0.1; },
+      // Toon: white paper around the gears' colours, with dark outlines.
+      [](const Look& l) { return l.white > 0.3 && l.coloured > 0.1 && l.dark > 0.005 && l.dark < 0.3; });
 }
 
 }  // namespace
