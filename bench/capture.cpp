@@ -246,7 +246,8 @@ int main(int argc, char** argv) {
           std::string log;
           const double t = run(argv[0], configs[k].second, vertices, frames, camera, &log);
           if (std::isnan(t)) {
-            std::fprintf(stderr, "capture bench: %s %d %s failed: %s\n", configs[k].first, vertices, camera, log.c_str());
+            std::fprintf(stderr, "capture bench: %s %d %s failed: %s\n", configs[k].first, vertices, camera,
+                         log.c_str());
             failed = true;
           } else {
             ms[k].push_back(t);

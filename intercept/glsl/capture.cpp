@@ -32,7 +32,14 @@ struct Global {
   // while another thread of the share group links or deletes the program.
   std::unordered_map<const ShareGroup*, std::unordered_map<GLuint, std::shared_ptr<Shadow>>> shadows;
   std::unordered_map<const Context*, ContextState> contexts;
+  // The sources of programs whose binary the program took (glGetProgramBinary),
+  // by the binary's hash: a program loaded from it gets its shadow from them.
+  std::unordered_map<uint64_t, Recipe> recipes;
 };
+
+uint64_t binaryKey(uint32_t format, const void* binary, int32_t length) {
+  return scene::hashBulk(binary, size_t(length), scene::mix64(format));
+}
 
 Global& global() {
   static Global* g = new Global;  // never destroyed: hooks may run during exit
@@ -114,26 +121,28 @@ std::shared_ptr<Shadow> usableShadow(Context* c, ContextState& cs) {
   return query ? nullptr : sh;
 }
 
-// Draws vertices lo .. lo + n - 1 (instances times) through the shadow into
-// the layer's buffer (its uniforms set to words, as readState read them)
-// and hands their clip positions (x y z w, then the colour output) to `use`
-// while the buffer is mapped; every piece of state touched is put back.
-bool drawShadow(Context* c, ContextState& cs, const Shadow& sh, uint32_t lo, uint32_t n, uint32_t instances,
-                const std::vector<uint32_t>& words, const std::function<bool(const float* clip)>& use) {
-  const GLuint program = c->vertexStage().program;
-  const size_t bytes = size_t(n) * instances * (4 + sh.colour) * sizeof(float);
+// The transform-feedback state the capture changes, saved to be put back.
+struct Saved {
+  GLint bound = 0, generic = 0;
+  bool discard = false, pause = false;
+};
+
+// Saves that state and binds the layer's own transform feedback object and
+// buffer (of at least `bytes`), the shadow with the program's uniforms
+// (words, as readState read them) and block bindings; rasterizer discard on.
+Saved bindShadow(Context* c, ContextState& cs, const Shadow& sh, size_t bytes, const std::vector<uint32_t>& words) {
+  Saved saved;
   if (!cs.feedback) CALL(glGenTransformFeedbacks, (1, &cs.feedback));
   if (!cs.buffer) CALL(glGenBuffers, (1, &cs.buffer));
-  GLint bound = 0, generic = 0;
   GLboolean active = GL_FALSE, paused = GL_FALSE;
-  CALL(glGetIntegerv, (GL_TRANSFORM_FEEDBACK_BINDING, &bound));
-  CALL(glGetIntegerv, (GL_TRANSFORM_FEEDBACK_BUFFER_BINDING, &generic));
+  CALL(glGetIntegerv, (GL_TRANSFORM_FEEDBACK_BINDING, &saved.bound));
+  CALL(glGetIntegerv, (GL_TRANSFORM_FEEDBACK_BUFFER_BINDING, &saved.generic));
   CALL(glGetBooleanv, (GL_TRANSFORM_FEEDBACK_ACTIVE, &active));
   CALL(glGetBooleanv, (GL_TRANSFORM_FEEDBACK_PAUSED, &paused));
   auto is_enabled = REAL(glIsEnabled);
-  const bool discard = is_enabled && is_enabled(GL_RASTERIZER_DISCARD);
-  const bool pause = active && !paused;
-  if (pause) CALL(glPauseTransformFeedback, ());
+  saved.discard = is_enabled && is_enabled(GL_RASTERIZER_DISCARD);
+  saved.pause = active && !paused;
+  if (saved.pause) CALL(glPauseTransformFeedback, ());
   CALL(glBindTransformFeedback, (GL_TRANSFORM_FEEDBACK, cs.feedback));
   CALL(glBindBuffer, (GL_TRANSFORM_FEEDBACK_BUFFER, cs.buffer));
   if (cs.capacity < bytes) {
@@ -145,27 +154,83 @@ bool drawShadow(Context* c, ContextState& cs, const Shadow& sh, uint32_t lo, uin
   applyUniforms(sh, words);
   for (const auto& [from, to] : sh.blocks) {
     GLint binding = 0;
-    CALL(glGetActiveUniformBlockiv, (program, from, GL_UNIFORM_BLOCK_BINDING, &binding));
+    CALL(glGetActiveUniformBlockiv, (c->vertexStage().program, from, GL_UNIFORM_BLOCK_BINDING, &binding));
     CALL(glUniformBlockBinding, (sh.program, to, GLuint(binding)));
   }
-  if (!discard) CALL(glEnable, (GL_RASTERIZER_DISCARD));
+  if (!saved.discard) CALL(glEnable, (GL_RASTERIZER_DISCARD));
+  return saved;
+}
+
+void restore(Context* c, const Saved& saved) {
+  if (!saved.discard) CALL(glDisable, (GL_RASTERIZER_DISCARD));
+  CALL(glUseProgram, (c->vertexStage().program));
+  CALL(glBindTransformFeedback, (GL_TRANSFORM_FEEDBACK, GLuint(saved.bound)));
+  if (saved.pause) CALL(glResumeTransformFeedback, ());
+  CALL(glBindBuffer, (GL_TRANSFORM_FEEDBACK_BUFFER, GLuint(saved.generic)));
+}
+
+// Hands the first `bytes` of the layer's buffer to `use`, mapped (read
+// where GL keeps them, not copied out first).
+bool readFeedback(size_t bytes, const std::function<bool(const float* clip)>& use) {
+  auto map = REAL(glMapBufferRange);
+  if (!map) return false;
+  const void* p = map(GL_TRANSFORM_FEEDBACK_BUFFER, 0, GLsizeiptr(bytes), GL_MAP_READ_BIT);
+  const bool ok = p && use(static_cast<const float*>(p));
+  if (p) CALL(glUnmapBuffer, (GL_TRANSFORM_FEEDBACK_BUFFER));
+  return ok;
+}
+
+// Draws vertices lo .. lo + n - 1 (instances times) through the shadow into
+// the layer's buffer as GL_POINTS and hands their clip positions (x y z w,
+// then the colour output) to `use`; every piece of state touched is put
+// back.
+bool drawShadow(Context* c, ContextState& cs, const Shadow& sh, uint32_t lo, uint32_t n, uint32_t instances,
+                const std::vector<uint32_t>& words, const std::function<bool(const float* clip)>& use) {
+  const size_t bytes = size_t(n) * instances * (4 + sh.colour) * sizeof(float);
+  const Saved saved = bindShadow(c, cs, sh, bytes, words);
   CALL(glBeginTransformFeedback, (GL_POINTS));
   if (instances > 1) CALL(glDrawArraysInstanced, (GL_POINTS, GLint(lo), GLsizei(n), GLsizei(instances)));
   else CALL(glDrawArrays, (GL_POINTS, GLint(lo), GLsizei(n)));
   CALL(glEndTransformFeedback, ());
-  // Read where GL keeps it (mapped), not copied out first.
-  bool ok = false;
-  if (auto map = REAL(glMapBufferRange)) {
-    const void* p = map(GL_TRANSFORM_FEEDBACK_BUFFER, 0, GLsizeiptr(bytes), GL_MAP_READ_BIT);
-    ok = p && use(static_cast<const float*>(p));
-    if (p) CALL(glUnmapBuffer, (GL_TRANSFORM_FEEDBACK_BUFFER));
-  }
-  if (!discard) CALL(glDisable, (GL_RASTERIZER_DISCARD));
-  CALL(glUseProgram, (program));
-  CALL(glBindTransformFeedback, (GL_TRANSFORM_FEEDBACK, GLuint(bound)));
-  if (pause) CALL(glResumeTransformFeedback, ());
-  CALL(glBindBuffer, (GL_TRANSFORM_FEEDBACK_BUFFER, GLuint(generic)));
+  const bool ok = readFeedback(bytes, use);
+  restore(c, saved);
   return ok;
+}
+
+// After a geometry or tessellation stage: the program's own draw made again
+// through the shadow (draw), its output primitives captured; the buffer
+// grows once to what was generated when the first guess (`vertices`) was
+// short. Hands the vertices written and their count to `use`.
+bool replayShadow(Context* c, ContextState& cs, const Shadow& sh, uint64_t vertices, const std::vector<uint32_t>& words,
+                  const std::function<void()>& draw, const std::function<bool(const float*, uint32_t)>& use) {
+  const uint32_t per = sh.output == GL_TRIANGLES ? 3 : sh.output == GL_LINES ? 2 : 1;
+  const size_t vertex_bytes = (4 + sh.colour) * sizeof(float);
+  if (!cs.queries[0]) CALL(glGenQueries, (2, cs.queries));
+  bool ok = false;
+  for (int attempt = 0; attempt < 2 && !ok; ++attempt) {
+    if (vertices > kMaxVertices) return false;
+    const Saved saved = bindShadow(c, cs, sh, size_t(vertices) * vertex_bytes, words);
+    const uint64_t room = cs.capacity / vertex_bytes / per;  // primitives the buffer holds
+    CALL(glBeginQuery, (GL_PRIMITIVES_GENERATED, cs.queries[0]));
+    CALL(glBeginQuery, (GL_TRANSFORM_FEEDBACK_PRIMITIVES_WRITTEN, cs.queries[1]));
+    CALL(glBeginTransformFeedback, (sh.output));
+    draw();
+    CALL(glEndTransformFeedback, ());
+    CALL(glEndQuery, (GL_TRANSFORM_FEEDBACK_PRIMITIVES_WRITTEN));
+    CALL(glEndQuery, (GL_PRIMITIVES_GENERATED));
+    GLuint generated = 0, written = 0;
+    CALL(glGetQueryObjectuiv, (cs.queries[0], GL_QUERY_RESULT, &generated));
+    CALL(glGetQueryObjectuiv, (cs.queries[1], GL_QUERY_RESULT, &written));
+    if (generated <= written && written <= room) {
+      const uint32_t n = written * per;
+      ok = n > 0 && readFeedback(size_t(n) * vertex_bytes, [&](const float* clip) { return use(clip, n); });
+      restore(c, saved);
+      return ok;
+    }
+    restore(c, saved);
+    vertices = uint64_t(generated) * per;  // the second attempt holds them all
+  }
+  return false;
 }
 
 // The colours captured after the positions (components 3 or 4 of them,
@@ -270,7 +335,8 @@ bool capture(Context* c, ContextState& cs, const Shadow& sh, uint32_t mode, cons
   // Kept for the next frame only when nothing but the vertex data could
   // have changed (a still draw), within the budget.
   const size_t floats = size_t(total) * out_stride;
-  const bool keep = still && cs.kept_bytes - k.vertices.size() * sizeof(float) + floats * sizeof(float) <= kMaxKeptBytes;
+  const size_t others = cs.kept_bytes - k.vertices.size() * sizeof(float);
+  const bool keep = still && others + floats * sizeof(float) <= kMaxKeptBytes;
   cs.kept_bytes -= k.vertices.size() * sizeof(float);
   k.vertices.clear();
   const uint32_t stride = 4 + sh.colour;
@@ -359,6 +425,36 @@ bool widen(const T* in, size_t n, int64_t base, bool restart, uint32_t restart_i
   return mn <= mx;
 }
 
+// Captures a draw after its geometry or tessellation stage (draw makes it
+// again, as the program made it) and records its output primitives, as a
+// soup: the scene welds their corners.
+bool captureReplay(Context* c, ContextState& cs, const Shadow& sh, uint64_t vertices, uint64_t identity,
+                   const std::function<void()>& draw) {
+  Scratch& s = scratch();
+  readState(cs, c->vertexStage().program, sh, s.words, s.mat4s);
+  GLint vp[4] = {0, 0, 1, 1};
+  CALL(glGetIntegerv, (GL_VIEWPORT, vp));
+  const float aspect = vp[3] > 0 ? float(vp[2]) / float(vp[3]) : 1.0f;
+  const uint32_t stride = 4 + sh.colour;
+  const uint32_t attribs = sh.colour ? uint32_t(scene::kAttribColor) : 0u;
+  const uint32_t out_stride = scene::layoutOf(attribs).stride;
+  const scene::Source source{scene::SourceKind::BufferObject, uint32_t(identity ^ (identity >> 32)), 0};
+  return replayShadow(c, cs, sh, vertices * sh.expansion, s.words, draw, [&](const float* clip, uint32_t n) {
+    const Camera cam = findCamera(s.mat4s, clip, n, stride, aspect, assumedFov());
+    if (!invertible(cam.projection)) return false;
+    std::vector<uint32_t>& e = s.elements;
+    e.resize(n);
+    for (uint32_t i = 0; i < n; ++i) e[i] = i;
+    record(c, sh.output, e, 0, n, 1, attribs,
+           [&](float* out) {
+             toEye(cam.projection, clip, n, stride, out, out_stride);
+             if (sh.colour) copyColours(clip, n, sh.colour, out);
+           },
+           cam, source);
+    return true;
+  });
+}
+
 size_t indexSize(GLenum type) {
   return type == GL_UNSIGNED_BYTE ? 1 : type == GL_UNSIGNED_SHORT ? 2 : type == GL_UNSIGNED_INT ? 4 : 0;
 }
@@ -429,11 +525,16 @@ bool captureArrays(Context* c, uint32_t mode, int32_t first, int32_t count, uint
   ContextState& cs = contextState(c);
   const std::shared_ptr<Shadow> sh = first >= 0 && count > 0 ? usableShadow(c, cs) : nullptr;
   if (!sh) return false;
+  const uint64_t call[2] = {uint64_t(mode) << 32 | instances, uint64_t(uint32_t(first)) << 32 | uint32_t(count)};
+  const uint64_t id = drawIdentity(c, cs, scene::hashBulk(call, sizeof call, 0x417272617973ull));
+  if (sh->last != GL_VERTEX_SHADER)
+    return captureReplay(c, cs, *sh, uint64_t(count) * instances, id, [&] {
+      if (instances > 1) CALL(glDrawArraysInstanced, (mode, first, count, GLsizei(instances)));
+      else CALL(glDrawArrays, (mode, first, count));
+    });
   std::vector<uint32_t>& e = scratch().elements;
   e.resize(size_t(count));
   for (int32_t i = 0; i < count; ++i) e[size_t(i)] = uint32_t(first) + uint32_t(i);
-  const uint64_t call[2] = {uint64_t(mode) << 32 | instances, uint64_t(uint32_t(first)) << 32 | uint32_t(count)};
-  const uint64_t id = drawIdentity(c, cs, scene::hashBulk(call, sizeof call, 0x417272617973ull));
   return capture(c, cs, *sh, mode, e, uint32_t(first), uint32_t(first) + uint32_t(count) - 1, instances, id);
 }
 
@@ -441,11 +542,16 @@ bool captureElements(Context* c, uint32_t mode, int32_t count, uint32_t type, co
                      uint32_t instances) {
   ContextState& cs = contextState(c);
   const std::shared_ptr<Shadow> sh = usableShadow(c, cs);
-  uint32_t lo = 0, hi = 0;
-  if (!sh || !readElements(cs, count, type, indices, base, scratch().elements, lo, hi)) return false;
+  if (!sh || count <= 0) return false;
   const uint64_t call[3] = {uint64_t(mode) << 32 | instances, uint64_t(type) << 32 | uint32_t(count),
                             uint64_t(reinterpret_cast<uintptr_t>(indices)) ^ uint64_t(uint32_t(base)) << 40};
   const uint64_t id = drawIdentity(c, cs, scene::hashBulk(call, sizeof call, 0x456c656dull));
+  if (sh->last != GL_VERTEX_SHADER)
+    return captureReplay(c, cs, *sh, uint64_t(count) * instances, id, [&] {
+      CALL(glDrawElementsInstancedBaseVertex, (mode, count, type, indices, GLsizei(instances), base));
+    });
+  uint32_t lo = 0, hi = 0;
+  if (!readElements(cs, count, type, indices, base, scratch().elements, lo, hi)) return false;
   return capture(c, cs, *sh, mode, scratch().elements, lo, hi, instances, id);
 }
 
@@ -470,10 +576,32 @@ void programDeleted(Context* c, uint32_t program) {
   sg->second.erase(it);
 }
 
-void programFromBinary(Context* c, uint32_t program) {
-  auto none = std::make_shared<Shadow>();
-  none->why = "it came from glProgramBinary (its shader sources are not known)";
-  replaceShadow(c, program, std::move(none));
+void binaryTaken(Context* c, uint32_t program, uint32_t format, const void* binary, int32_t length) {
+  if (length < 0) CALL(glGetProgramiv, (program, GL_PROGRAM_BINARY_LENGTH, &length));
+  const std::shared_ptr<Shadow> sh = shadowOf(c, program);
+  if (!sh || sh->recipe.empty() || !binary || length <= 0) return;
+  Global& g = global();
+  std::lock_guard lock(g.mutex);
+  g.recipes[binaryKey(format, binary, length)] = sh->recipe;
+}
+
+void programFromBinary(Context* c, uint32_t program, uint32_t format, const void* binary, int32_t length) {
+  auto fresh = std::make_shared<Shadow>();
+  GLint linked = 0;
+  CALL(glGetProgramiv, (program, GL_LINK_STATUS, &linked));
+  Recipe recipe;
+  if (binary && length > 0) {
+    Global& g = global();
+    std::lock_guard lock(g.mutex);
+    auto it = g.recipes.find(binaryKey(format, binary, length));
+    if (it != g.recipes.end()) recipe = it->second;
+  }
+  if (!linked) fresh->why = "its binary did not load";
+  else if (recipe.empty())
+    fresh->why = "it came from glProgramBinary, with a binary not taken from a program linked in this process (its "
+                 "shader sources are not known)";
+  else if (contextState(c).ok) buildShadowFromRecipe(program, contextState(c), recipe, *fresh);
+  replaceShadow(c, program, std::move(fresh));
 }
 
 }  // namespace restyle::intercept::glsl

@@ -1,28 +1,37 @@
 // Capture after the vertex stage, as RenderDoc's post-VS data
 // (renderdoc/driver/gl/gl_postvs.cpp): each GLSL program the program links
-// gets a shadow copy, linked from the program's own vertex shader objects
-// with its attribute locations and gl_Position (then its colour output,
-// where the vertex shader declares one) as transform-feedback varyings; a draw made with the program current is drawn again with the
-// shadow, the program's uniform values copied to it, the rasterizer
-// discarding, as GL_POINTS over the range of vertices it uses, into a
-// buffer of the layer's own; the clip positions read back and the
-// program's own elements (its indices, read from its element buffer or
-// client memory) keep the draw's connectivity, so its topology is exact.
+// gets a shadow copy (shadow.h), linked from the program's own shader
+// objects for the stages before rasterization, with its attribute
+// locations, and gl_Position (then the last stage's colour output, where
+// its source declares one) as transform-feedback varyings. A draw made
+// with the program current is drawn again with the shadow, the program's
+// uniform values copied to it, the rasterizer discarding, into a buffer of
+// the layer's own:
+//   - vertex stage only: as GL_POINTS over the range of vertices the draw
+//     uses; the program's own elements (its indices, read from its element
+//     buffer or client memory) keep the draw's connectivity, so its
+//     topology is exact;
+//   - a geometry or tessellation stage: the draw made again as the program
+//     made it, its output primitives captured (a soup the scene welds).
 // camera.h turns clip space into an eye space; the mirror records the
-// batch (Context::drawCaptured).
+// batch (Context::drawCaptured), one batch and one object per draw. A draw
+// whose uniforms, uniform blocks, attribute state, elements and vertex
+// data are what they were at the frame before is recorded from what was
+// kept then (within 256 MiB per context), not drawn again.
 //
 // Every piece of GL state the capture touches is put back: the program and
 // its uniforms are left alone (the shadow is another program object), the
 // transform feedback object bound and its pause state, the generic
-// transform-feedback buffer binding, GL_RASTERIZER_DISCARD. A draw is not
-// captured (and counted as such, the frame drawn without it) when: the
-// program has no shadow (it did not link again: one line per program; it
-// has a geometry or tessellation stage; it came from glProgramBinary or
-// glCreateShaderProgramv, whose shader sources GL does not give back), a
-// query that counts primitives is active, the current program is flagged
-// for deletion (binding the shadow would delete it), the context lacks
-// transform feedback objects (GL 4.0, OpenGL ES 3.0), or the index data
-// cannot be read.
+// transform-feedback buffer binding, GL_RASTERIZER_DISCARD, the copy-read
+// buffer binding. A draw is not captured (and counted as such, the frame
+// drawn without it) when: the program has no shadow (it did not link
+// again: one line per program; a geometry or tessellation stage on OpenGL
+// ES; it came from glCreateShaderProgramv, or from glProgramBinary with a
+// binary this process did not take from a program it linked: GL does not
+// give back the shaders of those), a query that counts primitives is
+// active, the current program is flagged for deletion (binding the shadow
+// would delete it), the context lacks transform feedback objects (GL 4.0,
+// OpenGL ES 3.0), or the index data cannot be read.
 #pragma once
 
 #include <cstdint>
@@ -37,8 +46,13 @@ namespace restyle::intercept::glsl {
 void programLinked(Context* c, uint32_t program);
 // After the real glDeleteProgram.
 void programDeleted(Context* c, uint32_t program);
-// glProgramBinary: the program gets no shadow (its shaders are not known).
-void programFromBinary(Context* c, uint32_t program);
+// After the real glGetProgramBinary: the binary is remembered with the
+// sources of the program it came from.
+void binaryTaken(Context* c, uint32_t program, uint32_t format, const void* binary, int32_t length);
+// After the real glProgramBinary: the program's shadow is built from the
+// sources of the program the binary came from, when this process took it
+// (binaryTaken); else the program has none, and its draws are not captured.
+void programFromBinary(Context* c, uint32_t program, uint32_t format, const void* binary, int32_t length);
 
 // Whether a draw of vertex arrays made now would be captured (a GLSL
 // program with a shadow is current, no query counts primitives, ...): then

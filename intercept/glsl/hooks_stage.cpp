@@ -71,8 +71,12 @@ void elements(Context* c, GLenum mode, GLsizei count, GLenum type, const void* i
 RESTYLE_VOID_HOOK(glLinkProgram, (GLuint program), (program), glsl::programLinked(ctx, program))
 RESTYLE_VOID_HOOK(glDeleteProgram, (GLuint program), (program), if (program) glsl::programDeleted(ctx, program))
 RESTYLE_VOID_HOOK(glProgramBinary, (GLuint program, GLenum format, const void* binary, GLsizei length),
-                  (program, format, binary, length), glsl::programFromBinary(ctx, program))
-
+                  (program, format, binary, length), glsl::programFromBinary(ctx, program, format, binary, length))
+// The binary a program takes is remembered with its sources: loaded again
+// (glProgramBinary), the program still gets its shadow.
+RESTYLE_VOID_HOOK(glGetProgramBinary, (GLuint program, GLsizei size, GLsizei* length, GLenum* format, void* binary),
+                  (program, size, length, format, binary),
+                  if (format) glsl::binaryTaken(ctx, program, *format, binary, length ? *length : -1))
 // glUseProgramObjectARB is an alias of glUseProgram: its export calls this hook.
 RESTYLE_VOID_HOOK(glUseProgram, (GLuint program), (program), programUsed(ctx, program))
 

@@ -174,6 +174,27 @@ std::string linkShadow(GLuint shadow, const std::vector<const char*>& varyings) 
   return std::string("its copy does not link: ") + info;
 }
 
+// The primitives the last stage (geometry or tessellation) puts out, as
+// transform feedback records them, and how many vertices a geometry
+// shader puts out per input primitive at most.
+void readOutput(Shadow& sh) {
+  sh.keepable = false;  // replayed every frame (kept draws are vertex-stage ones)
+  if (sh.last == GL_GEOMETRY_SHADER) {
+    GLint type = GL_TRIANGLE_STRIP, out = 1, invocations = 1;
+    CALL(glGetProgramiv, (sh.program, GL_GEOMETRY_OUTPUT_TYPE, &type));
+    CALL(glGetProgramiv, (sh.program, GL_GEOMETRY_VERTICES_OUT, &out));
+    CALL(glGetProgramiv, (sh.program, GL_GEOMETRY_SHADER_INVOCATIONS, &invocations));
+    sh.output = type == GL_POINTS ? GL_POINTS : type == GL_LINE_STRIP ? GL_LINES : GL_TRIANGLES;
+    sh.expansion = uint32_t(std::max(out, 1) * std::max(invocations, 1));
+    return;
+  }
+  GLint mode = GL_TRIANGLES, points = GL_FALSE;
+  CALL(glGetProgramiv, (sh.program, GL_TESS_GEN_MODE, &mode));
+  CALL(glGetProgramiv, (sh.program, GL_TESS_GEN_POINT_MODE, &points));
+  sh.output = points ? GL_POINTS : mode == GL_ISOLINES ? GL_LINES : GL_TRIANGLES;
+  sh.expansion = 64;  // a first guess: the capture grows its buffer to what was generated
+}
+
 // The generic attribute locations the shadow's vertex stage reads, and
 // whether it reads anything inputs.cpp does not hash (storage blocks,
 // atomic counters).
@@ -211,9 +232,6 @@ void readAttributes(const ContextState& cs, Shadow& sh) {
 // attribute locations, gl_Position captured, and its colour output where it
 // has one. GLES needs a fragment shader.
 void buildShadow(GLuint program, const ContextState& cs, Shadow& sh) {
-  static std::atomic<uint64_t> serials{0};
-  sh.serial = scene::mix64(++serials);
-  const bool es = cs.es;
   GLint attached = 0;
   CALL(glGetProgramiv, (program, GL_ATTACHED_SHADERS, &attached));
   std::vector<GLuint> shaders(size_t(std::max(attached, 0)));
@@ -223,35 +241,87 @@ void buildShadow(GLuint program, const ContextState& cs, Shadow& sh) {
     sh.why = "it has no shader objects attached (a program binary or glCreateShaderProgramv)";
     return;
   }
+  shaders.resize(size_t(n));
+  linkShadowOf(program, cs, shaders, sh);
+}
+
+void buildShadowFromRecipe(GLuint program, const ContextState& cs, const Recipe& recipe, Shadow& sh) {
+  std::vector<GLuint> shaders;
+  for (const auto& [type, source] : recipe) {
+    auto create = REAL(glCreateShader);
+    const GLuint shader = create ? create(type) : 0;
+    if (!shader) break;
+    shaders.push_back(shader);
+    const char* text = source.c_str();
+    CALL(glShaderSource, (shader, 1, &text, nullptr));
+    CALL(glCompileShader, (shader));
+    GLint ok = 0;
+    CALL(glGetShaderiv, (shader, GL_COMPILE_STATUS, &ok));
+    if (!ok) sh.why = "its shaders, as linked before, do not compile again";
+  }
+  if (shaders.size() != recipe.size() && sh.why.empty()) sh.why = "glCreateShader failed";
+  if (sh.why.empty()) linkShadowOf(program, cs, shaders, sh);
+  for (GLuint shader : shaders) CALL(glDeleteShader, (shader));
+}
+
+// The shadow of program from its shader objects (attached to the shadow
+// while it links, detached after); the sources of those used go into
+// sh.recipe.
+void linkShadowOf(GLuint program, const ContextState& cs, const std::vector<GLuint>& shaders, Shadow& sh) {
+  static std::atomic<uint64_t> serials{0};
+  sh.serial = scene::mix64(++serials);
+  const bool es = cs.es;
+  const GLsizei n = GLsizei(shaders.size());
   auto create = REAL(glCreateProgram);
   sh.program = create ? create() : 0;
   if (!sh.program) {
     sh.why = "glCreateProgram failed";
     return;
   }
+  // Every stage before rasterization (and the fragment shader on GLES,
+  // which needs one to link); the colour output is the last stage's.
   bool vertex = false;
-  std::vector<GLuint> ours, vertex_shaders;
+  std::vector<GLuint> ours, stage_shaders[3];  // vertex, tessellation evaluation, geometry
   for (GLsizei i = 0; i < n; ++i) {
     GLint type = 0;
     CALL(glGetShaderiv, (shaders[size_t(i)], GL_SHADER_TYPE, &type));
-    if (type == GL_GEOMETRY_SHADER || type == GL_TESS_CONTROL_SHADER || type == GL_TESS_EVALUATION_SHADER) {
-      sh.why = "it has a geometry or tessellation stage";
-    } else if (type == GL_VERTEX_SHADER || (es && type == GL_FRAGMENT_SHADER)) {
-      vertex = vertex || type == GL_VERTEX_SHADER;
-      CALL(glAttachShader, (sh.program, shaders[size_t(i)]));
-      ours.push_back(shaders[size_t(i)]);
-      if (type == GL_VERTEX_SHADER) vertex_shaders.push_back(shaders[size_t(i)]);
+    const bool later =
+        type == GL_GEOMETRY_SHADER || type == GL_TESS_CONTROL_SHADER || type == GL_TESS_EVALUATION_SHADER;
+    if (later && es) {
+      sh.why = "it has a geometry or tessellation stage (not captured on OpenGL ES)";
+      continue;
     }
+    if (type != GL_VERTEX_SHADER && !later && !(es && type == GL_FRAGMENT_SHADER)) continue;
+    vertex = vertex || type == GL_VERTEX_SHADER;
+    CALL(glAttachShader, (sh.program, shaders[size_t(i)]));
+    ours.push_back(shaders[size_t(i)]);
+    if (type == GL_VERTEX_SHADER) stage_shaders[0].push_back(shaders[size_t(i)]);
+    if (type == GL_TESS_EVALUATION_SHADER) stage_shaders[1].push_back(shaders[size_t(i)]);
+    if (type == GL_GEOMETRY_SHADER) stage_shaders[2].push_back(shaders[size_t(i)]);
   }
   if (!vertex && sh.why.empty()) sh.why = "it has no vertex shader";
+  sh.last = !stage_shaders[2].empty() ? GL_GEOMETRY_SHADER
+            : !stage_shaders[1].empty() ? GL_TESS_EVALUATION_SHADER
+                                        : GL_VERTEX_SHADER;
   if (sh.why.empty()) {
     copyAttributeLocations(program, sh.program);
     uint8_t components = 0;
-    const std::string colour = colourOutput(vertex_shaders, components);
+    const auto& last = stage_shaders[sh.last == GL_GEOMETRY_SHADER ? 2 : sh.last == GL_TESS_EVALUATION_SHADER ? 1 : 0];
+    const std::string colour = colourOutput(last, components);
     if (!colour.empty() && linkShadow(sh.program, {"gl_Position", colour.c_str()}).empty()) sh.colour = components;
     else sh.why = linkShadow(sh.program, {"gl_Position"});
   }
-  for (GLuint shader : ours) CALL(glDetachShader, (sh.program, shader));
+  if (sh.why.empty() && sh.last != GL_VERTEX_SHADER) readOutput(sh);
+  for (GLuint shader : ours) {
+    GLint type = 0, length = 0;
+    CALL(glGetShaderiv, (shader, GL_SHADER_TYPE, &type));
+    CALL(glGetShaderiv, (shader, GL_SHADER_SOURCE_LENGTH, &length));
+    std::string source(size_t(std::max(length, 1)), '\0');
+    if (length > 0) CALL(glGetShaderSource, (shader, length, nullptr, source.data()));
+    source.resize(std::strlen(source.c_str()));
+    sh.recipe.emplace_back(GLenum(type), std::move(source));
+    CALL(glDetachShader, (sh.program, shader));
+  }
   if (sh.why.empty()) matchUniforms(program, sh);
   if (sh.why.empty()) readAttributes(cs, sh);
   if (!sh.why.empty()) {

@@ -40,6 +40,9 @@ struct BlockMat4 {
   bool row_major = false;
 };
 
+// The shader stages a shadow is linked from: (type, source) each.
+using Recipe = std::vector<std::pair<GLenum, std::string>>;
+
 struct Shadow {
   GLuint program = 0;   // 0: none (why says)
   uint64_t serial = 0;  // distinct for every shadow built
@@ -53,6 +56,14 @@ struct Shadow {
   // Whether the vertex stage reads only what inputs.cpp hashes: no
   // samplers, images, storage blocks or atomic counters.
   bool keepable = true;
+  // The last stage before rasterization. After a geometry or tessellation
+  // stage the draw is replayed as the program made it, and the primitives
+  // it puts out (output: GL_POINTS, GL_LINES or GL_TRIANGLES) captured, up
+  // to `expansion` vertices per vertex drawn at first.
+  GLenum last = GL_VERTEX_SHADER;
+  GLenum output = GL_POINTS;
+  uint32_t expansion = 1;
+  Recipe recipe;  // its stages' sources, for programs loaded again from their binary
 };
 
 // A captured draw kept for the frames after (while it stays unchanged).
@@ -72,6 +83,7 @@ struct ContextState {
   bool known = false, ok = false, es = false;
   int major = 0, minor = 0;
   GLuint feedback = 0, buffer = 0;
+  GLuint queries[2] = {0, 0};  // primitives generated and written, for replayed draws
   size_t capacity = 0;  // bytes
   // Captured draws by identity (the draw call and its occurrence in the frame).
   std::unordered_map<uint64_t, Kept> kept;
@@ -93,6 +105,10 @@ Scratch& scratch();
 // shadow.cpp
 // Builds the shadow of a program that linked (sh.why says why not).
 void buildShadow(GLuint program, const ContextState& cs, Shadow& sh);
+// The same for a program loaded with glProgramBinary, from the sources of
+// the program its binary was taken from.
+void buildShadowFromRecipe(GLuint program, const ContextState& cs, const Recipe& recipe, Shadow& sh);
+void linkShadowOf(GLuint program, const ContextState& cs, const std::vector<GLuint>& shaders, Shadow& sh);
 // The kind and component count of a uniform type; opaque: a sampler or
 // image (an int, the unit). False for doubles (not copied).
 bool typeInfo(GLenum type, Kind& kind, uint8_t& components, bool& opaque);

@@ -10,15 +10,20 @@
  *          model-view-projection matrix as a uniform, glDrawArrays;
  *   split  the same, the projection and the model-view as two uniforms;
  *   gs     the same through a program with a pass-through geometry shader
- *          (GLSL 1.50), which restyle does not capture;
+ *          (GLSL 1.50);
+ *   binary the glsl program loaded again from its own binary
+ *          (glGetProgramBinary, then glProgramBinary into a new program;
+ *          exits with status 3 where GL offers no binary format);
+ *   pipeline  the same cube through a program pipeline of two separable
+ *          programs (glCreateShaderProgramv), which restyle does not capture;
  *   ff     the same cube with glBegin/glEnd and the fixed-function pipeline;
  *   mixed  the fixed-function cube, and a small GLSL quad in the lower left.
  * The cube turns 2 degrees a frame, so every run draws the same frames.
- * In glsl, split and gs modes without a frame count, the cube is drawn the
+ * In the GLSL modes without a frame count, the cube is drawn the
  * fixed-function way while DIR/to-ff exists and DIR/to-glsl does not (the
  * test's switch).
  *
- * usage: app_glsl DIR glsl|split|gs|ff|mixed [FRAMES [READ]]
+ * usage: app_glsl DIR glsl|split|gs|binary|pipeline|ff|mixed [FRAMES [READ]]
  * Ends after FRAMES frames (0 or none: when DIR/quit exists, or after 60 s).
  * With READ = K it reads its window back from the X server after the swap
  * of frame K (XGetImage: what the window shows, inplace's image too; no GL
@@ -87,6 +92,20 @@ static const char* kFragment150 =
     "#version 150\n"
     "in vec3 v_colour;\n"
     "out vec4 colour_out;\n"
+    "void main() { colour_out = vec4(v_colour, 1.0); }\n";
+
+static const char* kVertexSeparable =
+    "#version 410\n"
+    "layout(location = 0) in vec3 position;\n"
+    "layout(location = 1) in vec3 colour;\n"
+    "uniform mat4 mvp;\n"
+    "out gl_PerVertex { vec4 gl_Position; };\n"
+    "layout(location = 0) out vec3 v_colour;\n"
+    "void main() { v_colour = colour; gl_Position = mvp * vec4(position, 1.0); }\n";
+static const char* kFragmentSeparable =
+    "#version 410\n"
+    "layout(location = 0) in vec3 v_colour;\n"
+    "layout(location = 0) out vec4 colour_out;\n"
     "void main() { colour_out = vec4(v_colour, 1.0); }\n";
 
 static double now(void) {
@@ -170,6 +189,7 @@ static GLuint program(int geometry, int split) {
   glBindAttribLocation(p, 0, "position");
   glBindAttribLocation(p, 1, "colour");
   if (geometry) glBindFragDataLocation(p, 0, "colour_out");
+  glProgramParameteri(p, GL_PROGRAM_BINARY_RETRIEVABLE_HINT, GL_TRUE);
   glLinkProgram(p);
   GLint ok = 0;
   glGetProgramiv(p, GL_LINK_STATUS, &ok);
@@ -178,6 +198,66 @@ static GLuint program(int geometry, int split) {
     exit(1);
   }
   return p;
+}
+
+/* prog loaded again, from its binary, into a new program (prog deleted);
+ * exits with status 3 where GL has no binary format. */
+static GLuint fromBinary(GLuint prog) {
+  GLint formats = 0, length = 0, ok = 0;
+  glGetIntegerv(GL_NUM_PROGRAM_BINARY_FORMATS, &formats);
+  glGetProgramiv(prog, GL_PROGRAM_BINARY_LENGTH, &length);
+  if (formats <= 0 || length <= 0) {
+    fprintf(stderr, "app_glsl: no program binary format\n");
+    exit(3);
+  }
+  void* binary = malloc((size_t)length);
+  GLenum format = 0;
+  glGetProgramBinary(prog, length, NULL, &format, binary);
+  const GLuint loaded = glCreateProgram();
+  glProgramBinary(loaded, format, binary, length);
+  free(binary);
+  glGetProgramiv(loaded, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    fprintf(stderr, "app_glsl: the program binary does not load\n");
+    exit(1);
+  }
+  glDeleteProgram(prog);
+  return loaded;
+}
+
+/* A pipeline of a separable vertex and fragment program; *vertex: the first. */
+static GLuint pipelineOf(GLuint* vertex) {
+  GLuint pipeline = 0;
+  *vertex = glCreateShaderProgramv(GL_VERTEX_SHADER, 1, &kVertexSeparable);
+  const GLuint fragment = glCreateShaderProgramv(GL_FRAGMENT_SHADER, 1, &kFragmentSeparable);
+  GLint ok_v = 0, ok_f = 0;
+  glGetProgramiv(*vertex, GL_LINK_STATUS, &ok_v);
+  glGetProgramiv(fragment, GL_LINK_STATUS, &ok_f);
+  if (!ok_v || !ok_f) {
+    fprintf(stderr, "app_glsl: a separable program does not link\n");
+    exit(1);
+  }
+  glGenProgramPipelines(1, &pipeline);
+  glUseProgramStages(pipeline, GL_VERTEX_SHADER_BIT, *vertex);
+  glUseProgramStages(pipeline, GL_FRAGMENT_SHADER_BIT, fragment);
+  return pipeline;
+}
+
+static void drawPipeline(GLuint pipeline, GLuint vertex, GLuint buffer, const float* p, const float* mv) {
+  float mvp[16];
+  mul(mvp, p, mv);
+  glProgramUniformMatrix4fv(vertex, glGetUniformLocation(vertex, "mvp"), 1, GL_FALSE, mvp);
+  glBindProgramPipeline(pipeline);
+  glBindBuffer(GL_ARRAY_BUFFER, buffer);
+  glEnableVertexAttribArray(0);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), (const void*)0);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), (const void*)(3 * sizeof(float)));
+  glDrawArrays(GL_TRIANGLES, 0, 36);
+  glDisableVertexAttribArray(0);
+  glDisableVertexAttribArray(1);
+  glBindBuffer(GL_ARRAY_BUFFER, 0);
+  glBindProgramPipeline(0);
 }
 
 /* 36 vertices (two triangles a face): position xyz, colour rgb. */
@@ -261,7 +341,7 @@ static Bool isMapNotify(Display* dpy, XEvent* ev, XPointer arg) {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    fprintf(stderr, "usage: app_glsl DIR glsl|split|gs|ff|mixed [FRAMES [READ]]\n");
+    fprintf(stderr, "usage: app_glsl DIR glsl|split|gs|binary|pipeline|ff|mixed [FRAMES [READ]]\n");
     return 2;
   }
   const char* dir = argv[1];
@@ -296,13 +376,16 @@ int main(int argc, char** argv) {
     fprintf(stderr, "app_glsl: cannot create or bind a GLX context\n");
     return 1;
   }
-  const int gs = !strcmp(mode, "gs"), split = !strcmp(mode, "split");
-  const GLuint prog = program(gs, split);
+  const int gs = !strcmp(mode, "gs"), split = !strcmp(mode, "split"), binary = !strcmp(mode, "binary");
+  const int piped = !strcmp(mode, "pipeline");
+  GLuint prog = program(gs, split);
+  if (binary) prog = fromBinary(prog);
+  GLuint vertex = 0, pipeline = piped ? pipelineOf(&vertex) : 0;
   const GLuint buffer = cubeBuffer();
   glEnable(GL_DEPTH_TEST);
   glClearColor(0.1f, 0.15f, 0.35f, 1.0f);
   glViewport(0, 0, WIN_W, WIN_H);
-  const int glsl = !strcmp(mode, "glsl") || gs || split, mixed = !strcmp(mode, "mixed");
+  const int glsl = !strcmp(mode, "glsl") || gs || split || binary || piped, mixed = !strcmp(mode, "mixed");
   const double start = now();
   for (int frame = 0; frames > 0 ? frame < frames : now() - start < 60.0; ++frame) {
     while (XPending(dpy)) {
@@ -314,7 +397,9 @@ int main(int argc, char** argv) {
     float p[16], mv[16];
     cubeMatrices(p, mv, frame);
     const int use_glsl = glsl && !(frames <= 0 && exists(dir, "to-ff") && !exists(dir, "to-glsl"));
-    if (use_glsl) {
+    if (use_glsl && piped) {
+      drawPipeline(pipeline, vertex, buffer, p, mv);
+    } else if (use_glsl) {
       drawGlsl(prog, buffer, p, mv, split, 36);
     } else {
       drawFixed(frame);

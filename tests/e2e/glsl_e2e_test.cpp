@@ -3,11 +3,12 @@
 //   - a draw through a GLSL program is captured after its vertex stage
 //     (intercept/glsl/capture.h): the captured positions, through the
 //     projection restyle found, are the program's clip positions as a CPU
-//     reference computes them, with the colour output of the vertex shader;
+//     reference computes them, with the colour output of the vertex shader
+//     (through a geometry shader, and loaded again from its binary too);
 //     one scene drawn both ways is the same scene; a GLSL and a
 //     fixed-function draw in one frame are both styled;
-//   - never blank (intercept/empty.h), with a program restyle does not
-//     capture (a geometry shader): headless still writes every image, and
+//   - never blank (intercept/empty.h), with draws restyle does not
+//     capture (a program pipeline): headless still writes every image, and
 //     each stats line says "empty": true with the reason and counts the
 //     draws not captured; inplace leaves the program's image as it drew it: the pixels it reads
 //     from its front buffer after the swap and its glGetError are the same
@@ -111,25 +112,25 @@ TEST_F(GlslE2E, HeadlessWritesEveryImageAndMarksTheEmptyFrames) {
   const std::string out = tmp_.file("out"), stats = tmp_.file("s.jsonl");
   const ProcResult r = restyled({"--present", "headless", "--style", "toon", "--frames", "5", "--out", out, "--stats",
                                  stats, "--validate"},
-                                app("gs", 40));
+                                app("pipeline", 40));
   ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
   const auto lines = statsLines(stats);
   ASSERT_EQ(lines.size(), 5u) << r.err;
   for (const auto& j : lines) {
     SCOPED_TRACE(j.dump());
     EXPECT_EQ(j.value("empty", false), true);
-    EXPECT_EQ(j.value("empty_reason", ""), "1 draws with GLSL programs were not captured");
+    EXPECT_EQ(j.value("empty_reason", ""), "1 draws with program pipelines were not captured");
     EXPECT_EQ(j.value("draws_not_captured", 0), 1);
     EXPECT_EQ(j.value("vertices_not_captured", 0), 36);
-    EXPECT_EQ(j["not_captured"].value("shader_program", 0), 1);
+    EXPECT_EQ(j["not_captured"].value("program_pipeline", 0), 1);
     EXPECT_EQ(j.value("batches", -1), 0);
     EXPECT_TRUE(fileExists(out + "/" + j.value("image", std::string("?"))));
   }
   EXPECT_EQ(occurrences(r.err, "restyle: frame "), 1u) << r.err;
-  EXPECT_NE(r.err.find("restyle: frame 0: 1 draws with GLSL programs were not captured; nothing of the frame is drawn"),
+  EXPECT_NE(r.err.find("restyle: frame 0: 1 draws with program pipelines were not captured; nothing of the frame is "
+                       "drawn"),
             std::string::npos)
       << r.err;
-  EXPECT_EQ(occurrences(r.err, "is drawn but not captured: it has a geometry or tessellation stage"), 1u) << r.err;
   EXPECT_EQ(r.err.find("validation"), std::string::npos) << r.err;
 }
 
@@ -155,13 +156,13 @@ TEST_F(GlslE2E, GlslAndFixedFunctionDrawsOfOneFrameAreBothStyled) {
 TEST_F(GlslE2E, InplaceLeavesTheProgramsImageAsItDrewIt) {
   // Frame 40 is read back: past --skip-app-draws' warm-up, which never
   // engages while restyle's image is not the one seen.
-  const ProcResult native = run(app("gs", 42, 40), env(), kTimeout);
+  const ProcResult native = run(app("pipeline", 42, 40), env(), kTimeout);
   ASSERT_TRUE(native.ok()) << native.describe() << "\n" << native.err;
   ASSERT_NE(hashLine(native.out), "") << native.out;
   for (const bool skip : {false, true}) {
     std::vector<std::string> options = {"--present", "inplace", "--style", "toon"};
     if (skip) options.push_back("--skip-app-draws");
-    const ProcResult r = restyled(options, app("gs", 42, 40));
+    const ProcResult r = restyled(options, app("pipeline", 42, 40));
     ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
     EXPECT_EQ(r.out, native.out) << "the pixels read back and glGetError" << (skip ? " with --skip-app-draws" : "");
     EXPECT_EQ(occurrences(r.err, "restyle: frame "), 1u) << r.err;
@@ -216,19 +217,22 @@ std::array<double, 4> transformed(const std::array<double, 16>& m, const std::ar
   return r;
 }
 
-// The mvp and the split modes: the captured positions through the
-// projection restyle found are the clip positions the CPU computes; where
-// the projection is a uniform (split), they are the eye positions too.
+// The mvp and the split modes, the mvp program through a geometry shader
+// (its output primitives captured) and loaded again from its binary: the
+// captured positions through the projection restyle found are the clip
+// positions the CPU computes; where the projection is a uniform (split),
+// they are the eye positions too.
 TEST_F(GlslE2E, CapturedPositionsAreTheProgramsClipPositions) {
   static const float kCorners[8][3] = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1},
                                        {-1, -1, 1},  {1, -1, 1},  {1, 1, 1},  {-1, 1, 1}};
   static const int kFaces[6][4] = {{4, 5, 6, 7}, {1, 0, 3, 2}, {5, 1, 2, 6}, {0, 4, 7, 3}, {7, 6, 2, 3}, {0, 1, 5, 4}};
   static const int kTri[6] = {0, 1, 2, 0, 2, 3};
-  for (const char* mode : {"glsl", "split"}) {
+  for (const char* mode : {"glsl", "split", "gs", "binary"}) {
     SCOPED_TRACE(mode);
     const bool split = std::string(mode) == "split";
     std::vector<scene::Stream> frames;
     const ProcResult r = capture(tmp_.file(std::string(mode) + ".rsf"), 2, app(mode, 40), frames);
+    if (r.exit_code == 3) GTEST_SKIP() << "no program binary format: " << r.err;
     ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
     ASSERT_EQ(frames.size(), 2u) << r.err;
     for (const scene::Stream& s : frames) {
@@ -435,24 +439,24 @@ TEST_F(GlslE2E, SkipAppDrawsSkipsCapturedGlslDrawsOnly) {
   EXPECT_EQ(hashLine(skipped_run.out), hashLine(plain_run.out));
   EXPECT_NE(hashLine(skipped_run.out), "");
   // A program restyle does not capture keeps every draw.
-  const auto [gs_run, gs] = statsOf("gs", true);
-  EXPECT_EQ(gs_run.out, run(app("gs", 60, 50), env(), kTimeout).out) << "the program's own pixels";
+  const auto [piped_run, piped] = statsOf("pipeline", true);
+  EXPECT_EQ(piped_run.out, run(app("pipeline", 60, 50), env(), kTimeout).out) << "the program's own pixels";
 }
 
 TEST_F(GlslE2E, CapturesKeepTheCountsAndInfoReportsThem) {
   const std::string rsf = tmp_.file("c.rsf");
   std::vector<scene::Stream> frames;
-  const ProcResult r = capture(rsf, 2, app("gs", 40), frames);
+  const ProcResult r = capture(rsf, 2, app("pipeline", 40), frames);
   ASSERT_TRUE(r.ok()) << r.describe() << "\n" << r.err;
   ASSERT_EQ(frames.size(), 2u) << r.err;
   for (const auto& f : frames) {
-    EXPECT_EQ(f.not_captured.draws[uint32_t(scene::NotCaptured::ShaderProgram)], 1u);
+    EXPECT_EQ(f.not_captured.draws[uint32_t(scene::NotCaptured::ProgramPipeline)], 1u);
     EXPECT_EQ(f.not_captured.vertices, 36u);
-    EXPECT_EQ(scene::emptyReason(f), "1 draws with GLSL programs were not captured");
+    EXPECT_EQ(scene::emptyReason(f), "1 draws with program pipelines were not captured");
   }
   const ProcResult info = run({cliPath(), "info", rsf}, testEnvironment(), kTimeout);
   ASSERT_TRUE(info.ok()) << info.err;
-  EXPECT_NE(info.out.find("not captured 1 draws with GLSL programs (36 vertices)"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("not captured 1 draws with program pipelines (36 vertices)"), std::string::npos) << info.out;
   const ProcResult json = run({cliPath(), "info", "--json", rsf}, testEnvironment(), kTimeout);
   ASSERT_TRUE(json.ok()) << json.err;
   const auto j = nlohmann::json::parse(json.out, nullptr, false);

@@ -514,11 +514,11 @@ size_t occurrences(const std::string& text, const std::string& what) {
 }
 
 TEST_F(OverlayE2E, AProgramNotCapturedIsSeenAsItDrawsAndTheOverlayComesBackWithGeometry) {
-  // app_glsl's gs mode: a GLSL program with a geometry stage, which restyle
-  // does not capture.
+  // app_glsl's pipeline mode: a program pipeline, which restyle does not
+  // capture.
   Child c;
   ASSERT_TRUE(c.start({cliPath(), "run", "--present", "overlay", "--style", "toon", "--validate", "--",
-                       binPath("app_glsl"), tmp_.path(), "gs"},
+                       binPath("app_glsl"), tmp_.path(), "pipeline"},
                       env(), tmp_.path()));
   const Rect rect{50, 60, 300, 200};
   Window app = 0;
@@ -528,11 +528,11 @@ TEST_F(OverlayE2E, AProgramNotCapturedIsSeenAsItDrawsAndTheOverlayComesBackWithG
   // it the program's own image is the one on the screen, with no overlay.
   ASSERT_TRUE(waitFor("the line saying why", [&](const Screen&, std::string& last) {
     last = c.err();
-    return last.find("draws with GLSL programs were not captured") != std::string::npos;
+    return last.find("draws with program pipelines were not captured") != std::string::npos;
   })) << c.err();
   ASSERT_TRUE(programSeenFor(rect, 2.0)) << c.err();
   // The program draws its cube the fixed-function way: the overlay comes
-  // with the styled cube; back to the geometry shader: it goes again.
+  // with the styled cube; back to the pipeline: it goes again.
   touch("to-ff");
   ASSERT_TRUE(waitForOverlay(app, rect, toon)) << c.err();
   touch("to-glsl");
@@ -546,7 +546,8 @@ TEST_F(OverlayE2E, AProgramNotCapturedIsSeenAsItDrawsAndTheOverlayComesBackWithG
   EXPECT_EQ(c.exitCode(), 0) << c.err();
   const std::string err = c.err();
   EXPECT_EQ(occurrences(err, "restyle: frame "), 1u) << "one line for the one reason\n" << err;
-  EXPECT_NE(err.find(" 1 draws with GLSL programs were not captured; nothing of the frame is drawn over the program"),
+  EXPECT_NE(err.find(" 1 draws with program pipelines were not captured; nothing of the frame is drawn over the "
+                     "program"),
             std::string::npos)
       << err;
   EXPECT_EQ(err.find("passing the program's rendering through"), std::string::npos) << err;
