@@ -12,7 +12,8 @@
 // again) and "still" (nothing changes: an unchanged draw is not captured
 // again). The program's own frame time is its wall time per frame with a
 // glFinish per frame (the frame boundary of an OSMesa program), the median
-// of its frames past the first two, and of the runs.
+// of its frames past the first two; the costs are the medians over the runs
+// of each run's ratio to its native run, with their range.
 //
 //   restyle_bench_capture [--layer PATH] [--runs N] [--frames N] [--sizes 100000,1000000]
 //   restyle_bench_capture --program VERTICES FRAMES moving|still   (one run; prints "frame_ms X")
@@ -23,6 +24,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -235,7 +237,9 @@ int main(int argc, char** argv) {
   const std::string preload = "LD_PRELOAD=" + layer;
   const std::vector<std::pair<const char*, std::vector<std::string>>> configs = {
       {"native", {}}, {"passthrough", {preload}}, {"recording", {preload, "RESTYLE_RECORD=1"}}};
-  std::printf("| vertices | camera | native ms | passthrough ms | recording ms | passthrough cost | capture cost |\n");
+  std::printf(
+      "| vertices | camera | native ms | passthrough ms | recording ms | passthrough cost (range) | capture cost "
+      "(range) |\n");
   std::printf("|---:|---|---:|---:|---:|---:|---:|\n");
   bool failed = false;
   for (int vertices : sizes)
@@ -253,10 +257,24 @@ int main(int argc, char** argv) {
             ms[k].push_back(t);
           }
         }
-      const double native = restyle::bench::median(ms[0]), pass = restyle::bench::median(ms[1]),
-                   rec = restyle::bench::median(ms[2]);
-      std::printf("| %d | %s | %.2f | %.2f | %.2f | %+.1f%% | %+.1f%% |\n", vertices, camera, native, pass, rec,
-                  100.0 * (pass / native - 1.0), 100.0 * (rec / native - 1.0));
+      // Each run's three back to back: the costs are the medians of the
+      // runs' own ratios (the machine's pace drifts between runs), with
+      // their range.
+      std::vector<double> pass_cost, rec_cost;
+      for (size_t r = 0; r < ms[0].size() && r < ms[1].size() && r < ms[2].size(); ++r) {
+        pass_cost.push_back(100.0 * (ms[1][r] / ms[0][r] - 1.0));
+        rec_cost.push_back(100.0 * (ms[2][r] / ms[0][r] - 1.0));
+      }
+      auto range = [](const std::vector<double>& v) {
+        char text[64];
+        if (v.empty()) return std::string("-");
+        std::snprintf(text, sizeof text, "%+.1f%% (%+.0f..%+.0f)", restyle::bench::median(v),
+                      *std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end()));
+        return std::string(text);
+      };
+      std::printf("| %d | %s | %.2f | %.2f | %.2f | %s | %s |\n", vertices, camera, restyle::bench::median(ms[0]),
+                  restyle::bench::median(ms[1]), restyle::bench::median(ms[2]), range(pass_cost).c_str(),
+                  range(rec_cost).c_str());
       std::fflush(stdout);
     }
   return failed ? 1 : 0;

@@ -950,9 +950,11 @@ float* Context::emitSpace(scene::Primitive prim, uint32_t attribs, uint32_t nver
   const size_t at = stream_.data.size();
   stream_.data.resize(at + size_t(nverts) * stride);
   const size_t first = stream_.indices.size();
-  stream_.indices.resize(first + nidx);
-  uint32_t* out = stream_.indices.data() + first;
-  for (uint32_t i = 0; i < nidx; ++i) out[i] = base + idx[i];
+  stream_.indices.insert(stream_.indices.end(), idx, idx + nidx);
+  if (base != 0) {
+    uint32_t* out = stream_.indices.data() + first;
+    for (uint32_t i = 0; i < nidx; ++i) out[i] += base;
+  }
   last->vertex_count += nverts;
   last->index_count += nidx;
   return stream_.data.data() + at;

@@ -14,10 +14,10 @@ namespace {
 // restarts decomposes on its own.
 bool localElements(uint32_t mode, const uint32_t* elements, uint32_t count, uint32_t lo, uint32_t n, bool has_restart,
                    uint32_t restart, std::vector<uint32_t>& out, std::vector<uint32_t>& run) {
-  out.clear();
   if (mode == kGlTriangles) {
-    // The common case, in one pass; a restart (or a bad element) found
-    // takes the general way.
+    // The common case, in one pass (out keeps its size from draw to draw:
+    // nothing to fill first); a restart (or a bad element) found takes the
+    // general way.
     out.resize(count - count % 3);
     uint32_t bad = 0;
     for (size_t i = 0; i < out.size(); ++i) {
@@ -27,8 +27,8 @@ bool localElements(uint32_t mode, const uint32_t* elements, uint32_t count, uint
     }
     for (uint32_t i = uint32_t(out.size()); i < count; ++i) bad |= elements[i] - lo >= n;
     if (!bad) return true;
-    out.clear();
   }
+  out.clear();
   for (uint32_t i = 0; i < count; ++i)
     if ((!has_restart || elements[i] != restart) && elements[i] - lo >= n) return false;
   for (uint32_t start = 0; start < count;) {
