@@ -28,8 +28,8 @@ cd "$(dirname "$0")/.."
 
 # In running order, with the expected minutes of the full run (the whole
 # run is meant to take 12-16 minutes on a 2-core machine).
-SECTIONS=(overhead reconstruct render weld silhouette stability needs fov vector)
-declare -A MINUTES=([overhead]=6.5 [reconstruct]=2.5 [render]=1.5 [weld]=0.3 [silhouette]=1.5 [stability]=0.2 [needs]=0.3 [fov]=0.1 [vector]=0.3)
+SECTIONS=(overhead reconstruct render weld silhouette stability needs fov capture vector)
+declare -A MINUTES=([overhead]=6.5 [reconstruct]=2.5 [render]=1.5 [weld]=0.3 [silhouette]=1.5 [stability]=0.2 [needs]=0.3 [fov]=0.1 [capture]=3 [vector]=0.3)
 
 out=docs/performance.md
 plots=docs/plots
@@ -327,6 +327,35 @@ bench/fov.cpp measures what the assumption costs.
 
 DOC
   built restyle_bench_fov && measure $cmd
+}
+
+section_capture() {
+  local runs=7
+  ((quick)) && runs=1
+  local cmd="$bin/restyle_bench_capture --runs $runs --frames 12"
+  ((quick)) && cmd="$cmd --sizes 20000"
+  cat <<DOC
+## Capture of GLSL draws after their vertex stage
+
+Command: \`${cmd}\` (bench/capture.cpp).
+
+A program of the benchmark's own (OSMesa, OpenGL 4.5 compatibility,
+640x480) draws one indexed sphere of 100k or 1M vertices through a GLSL
+program every frame (a model-view-projection uniform, a colour output),
+natively, under the layer passing through (nothing captured), and
+recording (\`RESTYLE_RECORD=1\`: every draw captured after its vertex stage
+and recorded into the Stream, nothing drawn), the three back to back in
+each run. \`moving\`: the sphere turns every frame, so every draw is
+captured again (its shadow drawn into transform feedback, the clip
+positions read back); \`still\`: nothing changes, and a draw whose inputs
+are those of the frame before is recorded from what was kept
+(intercept/glsl/capture.h). Frame time: the program's wall time per frame
+with its glFinish; the costs are the medians over the runs of each run's
+ratio to its native run (their range in brackets). The goal: capture and
+readback at most 15% of the program's own frame time.
+
+DOC
+  built restyle_bench_capture && measure $cmd
 }
 
 section_vector() {
