@@ -850,7 +850,9 @@ bool Context::reserveFrameVertices(uint64_t n) {
 void Context::recordTransform() {
   if (captured_transform_) {
     const scene::Transform& t = *captured_transform_;
-    if (stream_.transforms.empty() || !(stream_.transforms.back() == t)) stream_.transforms.push_back(t);
+    // A batch whose projection comes later has a transform of its own.
+    if (captured_later_ || stream_.transforms.empty() || !(stream_.transforms.back() == t))
+      stream_.transforms.push_back(t);
     transform_index_ = uint32_t(stream_.transforms.size() - 1);
     transform_dirty_ = true;  // the next fixed-function batch records its own
     return;
@@ -962,6 +964,7 @@ float* Context::emitSpace(scene::Primitive prim, uint32_t attribs, uint32_t nver
 
 void Context::endFrame(scene::FrameEnd reason, bool always) {
   if (in_begin_) return;  // a swap or read inside glBegin/glEnd is an error
+  if (before_frame_end_) before_frame_end_(this);
   const bool swap = reason == scene::FrameEnd::SwapBuffers;
   const bool empty = stream_.batches.empty() && stream_.not_captured.total() == 0 && !frame_dropped_;
   if (empty && swap && ended_by_read_) {

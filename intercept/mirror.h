@@ -184,11 +184,15 @@ class Context {
                     uint32_t nvertices, uint32_t attribs, const std::array<float, 16>& projection,
                     scene::EyeSpace eye_space, bool has_restart, uint32_t restart, scene::Source source = {});
   // The same, with the vertices written by `write` straight into the Stream
-  // (nvertices of them, layout of attribs); not called when nothing is recorded.
+  // (nvertices of them, layout of attribs); not called when nothing is
+  // recorded. With later, write may leave them, and the projection and eye
+  // space are set after (batchVertices, setBatchEyeSpace). Returns whether
+  // the batch was recorded (it is then the last one).
   using VertexWriter = std::function<void(float* out)>;
-  void drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t count, uint32_t lo, uint32_t nvertices,
+  bool drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t count, uint32_t lo, uint32_t nvertices,
                     uint32_t attribs, const VertexWriter& write, const std::array<float, 16>& projection,
-                    scene::EyeSpace eye_space, bool has_restart, uint32_t restart, scene::Source source);
+                    scene::EyeSpace eye_space, bool has_restart, uint32_t restart, scene::Source source,
+                    bool later = false);
   // The reason draws made now cannot be recorded (a shader stage, or
   // RESTYLE_FAULT=refuse-draws), if there is one.
   bool stageReason(scene::NotCaptured& why) const;
@@ -198,6 +202,18 @@ class Context {
   void endFrame(scene::FrameEnd reason, bool always);
   // How many frames this context has handed on (the number of the one being recorded).
   uint64_t framesEnded() const { return frames_ended_; }
+  // Called first thing when the frame ends (glsl/capture.cpp reads back
+  // the draws it captured during the frame there).
+  void setBeforeFrameEnd(std::function<void(Context*)> fn) { before_frame_end_ = std::move(fn); }
+  // The frame being recorded is not handed on (what it holds is incomplete).
+  void dropFrame() { frame_dropped_ = true; }
+  // A batch recorded by drawCaptured before its vertices were known: where
+  // its vertices go (nullptr for no such batch), and its projection and eye
+  // space once they are.
+  float* batchVertices(uint32_t batch);
+  void setBatchEyeSpace(uint32_t batch, const std::array<float, 16>& projection, scene::EyeSpace eye_space);
+  // The index of the last batch recorded.
+  uint32_t batchCount() const { return uint32_t(stream_.batches.size()); }
 
   // The current Stream (for tests).
   const scene::Stream& stream() const { return stream_; }
@@ -274,6 +290,7 @@ class Context {
   bool arb_vertex_program_ = false;  // glEnable(GL_VERTEX_PROGRAM_ARB)
   bool refuse_draws_ = false;        // RESTYLE_FAULT=refuse-draws
   const scene::Transform* captured_transform_ = nullptr;  // drawCaptured's, while it emits
+  bool captured_later_ = false;                           // its projection comes later (setBatchEyeSpace)
   scene::EyeSpace captured_eye_space_ = scene::EyeSpace::FixedFunction;
 
   struct AttribSnapshot {
@@ -309,6 +326,7 @@ class Context {
   scene::Source list_source_;
 
   uint64_t frames_ended_ = 0;
+  std::function<void(Context*)> before_frame_end_;
   // The frame being recorded.
   scene::Stream stream_;
   bool transform_dirty_ = true, state_dirty_ = true, frame_dropped_ = false, ended_by_read_ = false;

@@ -57,13 +57,14 @@ void Context::drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t cou
       restart, source);
 }
 
-void Context::drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t count, uint32_t lo, uint32_t nvertices,
+bool Context::drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t count, uint32_t lo, uint32_t nvertices,
                            uint32_t attribs, const VertexWriter& write, const std::array<float, 16>& projection,
-                           scene::EyeSpace eye_space, bool has_restart, uint32_t restart, scene::Source source) {
-  if (!isPrimitiveMode(mode) || nvertices == 0 || (attribs & ~scene::kAttribAllMask)) return;
+                           scene::EyeSpace eye_space, bool has_restart, uint32_t restart, scene::Source source,
+                           bool later) {
+  if (!isPrimitiveMode(mode) || nvertices == 0 || (attribs & ~scene::kAttribAllMask)) return false;
   std::vector<uint32_t>& out = scratch_indices_;
   if (!localElements(mode, elements, count, lo, nvertices, has_restart, restart, out, scratch_remap_) || out.empty())
-    return;
+    return false;
   scene::Transform t;
   for (int i = 0; i < 16; ++i) t.modelview[i] = (i % 5 == 0) ? 1.0f : 0.0f;
   t.projection = projection;
@@ -71,10 +72,25 @@ void Context::drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t cou
   t.depth_range = depth_range_;
   captured_transform_ = &t;
   captured_eye_space_ = eye_space;
-  if (float* at = emitSpace(primitiveOf(mode), attribs, nvertices, out.data(), uint32_t(out.size()), source))
-    write(at);
+  captured_later_ = later;
+  float* at = emitSpace(primitiveOf(mode), attribs, nvertices, out.data(), uint32_t(out.size()), source);
+  if (at) write(at);
   captured_transform_ = nullptr;
+  captured_later_ = false;
   captured_eye_space_ = scene::EyeSpace::FixedFunction;
+  return at != nullptr;
+}
+
+float* Context::batchVertices(uint32_t batch) {
+  if (batch >= stream_.batches.size()) return nullptr;
+  return stream_.data.data() + stream_.batches[batch].data_offset;
+}
+
+void Context::setBatchEyeSpace(uint32_t batch, const std::array<float, 16>& projection, scene::EyeSpace eye_space) {
+  if (batch >= stream_.batches.size()) return;
+  scene::Batch& b = stream_.batches[batch];
+  b.eye_space = eye_space;
+  if (b.transform < stream_.transforms.size()) stream_.transforms[b.transform].projection = projection;
 }
 
 }  // namespace restyle::intercept

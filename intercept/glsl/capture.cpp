@@ -14,6 +14,7 @@
 #include "intercept/glsl/camera.h"
 #include "intercept/glsl/shadow.h"
 #include "intercept/hooks.h"
+#include "intercept/layer.h"
 #include "intercept/log.h"
 #include "intercept/mirror.h"
 #include "scene/weld.h"
@@ -180,21 +181,99 @@ bool readFeedback(size_t bytes, const std::function<bool(const float* clip)>& us
   return ok;
 }
 
-// Draws vertices lo .. lo + n - 1 (instances times) through the shadow into
-// the layer's buffer as GL_POINTS and hands their clip positions (x y z w,
-// then the colour output) to `use`; every piece of state touched is put
-// back.
-bool drawShadow(Context* c, ContextState& cs, const Shadow& sh, uint32_t lo, uint32_t n, uint32_t instances,
-                const std::vector<uint32_t>& words, const std::function<bool(const float* clip)>& use) {
+// The colours captured after the positions (components 3 or 4 of them,
+// 4 + components floats apart) into the recorded vertices (8 floats apart,
+// RGBA from the fifth).
+void copyColours(const float* clip, uint32_t n, uint32_t components, float* out) {
+  const size_t stride = 4 + components;
+  for (uint32_t i = 0; i < n; ++i) {
+    const float* c = clip + i * stride + 4;
+    float* v = out + size_t(i) * 8 + 4;
+    v[0] = c[0];
+    v[1] = c[1];
+    v[2] = c[2];
+    v[3] = components == 4 ? c[3] : 1.0f;
+  }
+}
+
+// A draw captured during the frame, read back at its end: its clip
+// positions converted to eye space into its batch.
+void finishPending(Context* c, ContextState& cs, const Pending& p, const float* clip) {
+  const uint32_t stride = 4 + p.colour;
+  const uint32_t out_stride = p.colour ? 8 : 4;
+  Camera cam = findCamera(p.mat4s, clip, p.vertices, stride, p.aspect, assumedFov());
+  if (!invertible(cam.projection)) cam = Camera{};
+  float* out = c->batchVertices(p.batch);
+  if (!out) return;
+  toEye(cam.projection, clip, p.vertices, stride, out, out_stride);
+  if (p.colour) copyColours(clip, p.vertices, p.colour, out);
+  c->setBatchEyeSpace(p.batch, cam.projection, cam.way);
+  auto it = cs.kept.find(p.identity);
+  if (it == cs.kept.end()) return;
+  Kept& k = it->second;
+  k.camera = cam;
+  if (p.keep) {
+    k.vertices.assign(out, out + size_t(p.vertices) * out_stride);
+    cs.kept_bytes += k.vertices.size() * sizeof(float);
+  }
+}
+
+}  // namespace
+
+// Reads back what the frame's captured draws put in the layer's buffer, at
+// once, and fills in their batches. Where the context is not current on
+// this thread (a frame ended at exit), the frame is dropped instead.
+void flushPending(Context* c, ContextState& cs) {
+  if (cs.pending.empty()) {
+    cs.used = 0;
+    return;
+  }
+  const void* p = nullptr;
+  GLint before = 0;
+  const bool current = recordingContext() == c;
+  if (current) {
+    CALL(glGetIntegerv, (GL_COPY_READ_BUFFER_BINDING, &before));
+    CALL(glBindBuffer, (GL_COPY_READ_BUFFER, cs.buffer));
+    const size_t length = std::min(cs.used, cs.capacity);  // the last draw's end is rounded up
+    if (auto map = REAL(glMapBufferRange)) p = map(GL_COPY_READ_BUFFER, 0, GLsizeiptr(length), GL_MAP_READ_BIT);
+  }
+  if (p) {
+    for (const Pending& pend : cs.pending)
+      finishPending(c, cs, pend, reinterpret_cast<const float*>(static_cast<const uint8_t*>(p) + pend.offset));
+    CALL(glUnmapBuffer, (GL_COPY_READ_BUFFER));
+  } else {
+    for (const Pending& pend : cs.pending)
+      if (auto it = cs.kept.find(pend.identity); it != cs.kept.end()) it->second.state = 0;
+    c->dropFrame();  // its captured batches have no vertices
+  }
+  if (current) CALL(glBindBuffer, (GL_COPY_READ_BUFFER, GLuint(before)));
+  cs.pending.clear();
+  cs.used = 0;
+}
+
+namespace {
+
+// Draws vertices lo .. lo + n - 1 (instances times) through the shadow as
+// GL_POINTS into the layer's buffer after what the frame's other captured
+// draws put there (read back at the frame's end: a read now would make the
+// program wait for GL to finish the frame so far); returns the byte offset
+// of their clip positions (x y z w, then the colour output). Every piece of
+// state touched is put back.
+size_t drawShadow(Context* c, ContextState& cs, const Shadow& sh, uint32_t lo, uint32_t n, uint32_t instances,
+                  const std::vector<uint32_t>& words) {
   const size_t bytes = size_t(n) * instances * (4 + sh.colour) * sizeof(float);
-  const Saved saved = bindShadow(c, cs, sh, bytes, words);
+  // A buffer too small is read back first, then grown (growing drops its contents).
+  if (cs.used + bytes > cs.capacity) flushPending(c, cs);
+  const size_t offset = cs.used;
+  const Saved saved = bindShadow(c, cs, sh, offset + bytes, words);
+  CALL(glBindBufferRange, (GL_TRANSFORM_FEEDBACK_BUFFER, 0, cs.buffer, GLintptr(offset), GLsizeiptr(bytes)));
   CALL(glBeginTransformFeedback, (GL_POINTS));
   if (instances > 1) CALL(glDrawArraysInstanced, (GL_POINTS, GLint(lo), GLsizei(n), GLsizei(instances)));
   else CALL(glDrawArrays, (GL_POINTS, GLint(lo), GLsizei(n)));
   CALL(glEndTransformFeedback, ());
-  const bool ok = readFeedback(bytes, use);
   restore(c, saved);
-  return ok;
+  cs.used = offset + ((bytes + 255) & ~size_t(255));
+  return offset;
 }
 
 // After a geometry or tessellation stage: the program's own draw made again
@@ -205,6 +284,7 @@ bool replayShadow(Context* c, ContextState& cs, const Shadow& sh, uint64_t verti
                   const std::function<void()>& draw, const std::function<bool(const float*, uint32_t)>& use) {
   const uint32_t per = sh.output == GL_TRIANGLES ? 3 : sh.output == GL_LINES ? 2 : 1;
   const size_t vertex_bytes = (4 + sh.colour) * sizeof(float);
+  flushPending(c, cs);  // the replay writes from the buffer's start
   if (!cs.queries[0]) CALL(glGenQueries, (2, cs.queries));
   bool ok = false;
   for (int attempt = 0; attempt < 2 && !ok; ++attempt) {
@@ -231,21 +311,6 @@ bool replayShadow(Context* c, ContextState& cs, const Shadow& sh, uint64_t verti
     vertices = uint64_t(generated) * per;  // the second attempt holds them all
   }
   return false;
-}
-
-// The colours captured after the positions (components 3 or 4 of them,
-// 4 + components floats apart) into the recorded vertices (8 floats apart,
-// RGBA from the fifth).
-void copyColours(const float* clip, uint32_t n, uint32_t components, float* out) {
-  const size_t stride = 4 + components;
-  for (uint32_t i = 0; i < n; ++i) {
-    const float* c = clip + i * stride + 4;
-    float* v = out + size_t(i) * 8 + 4;
-    v[0] = c[0];
-    v[1] = c[1];
-    v[2] = c[2];
-    v[3] = components == 4 ? c[3] : 1.0f;
-  }
 }
 
 // The identity of a draw from frame to frame: its program, vertex array
@@ -276,9 +341,9 @@ uint64_t drawIdentity(Context* c, ContextState& cs, uint64_t call) {
 // Records the captured (or kept) draw: `write` puts its total vertices
 // (layout attribs) into the Stream; instance k's vertices follow instance
 // k - 1's.
-void record(Context* c, uint32_t mode, const std::vector<uint32_t>& elements, uint32_t lo, uint32_t n,
+bool record(Context* c, uint32_t mode, const std::vector<uint32_t>& elements, uint32_t lo, uint32_t n,
             uint32_t instances, uint32_t attribs, const Context::VertexWriter& write, const Camera& cam,
-            scene::Source source) {
+            scene::Source source, bool later = false) {
   constexpr uint32_t kRestart = UINT32_MAX;
   const std::vector<uint32_t>* all = &elements;
   if (instances > 1) {
@@ -288,8 +353,8 @@ void record(Context* c, uint32_t mode, const std::vector<uint32_t>& elements, ui
       for (uint32_t e : elements) in.push_back(e == kRestart ? e : e + k * n);
     all = &in;
   }
-  c->drawCaptured(mode, all->data(), uint32_t(all->size()), lo, n * instances, attribs, write, cam.projection, cam.way,
-                  true, kRestart, source);
+  return c->drawCaptured(mode, all->data(), uint32_t(all->size()), lo, n * instances, attribs, write, cam.projection,
+                         cam.way, true, kRestart, source, later);
 }
 
 // Captures the draw of elements (vertex numbers lo .. hi; UINT32_MAX
@@ -339,35 +404,32 @@ bool capture(Context* c, ContextState& cs, const Shadow& sh, uint32_t mode, cons
   const bool keep = still && others + floats * sizeof(float) <= kMaxKeptBytes;
   cs.kept_bytes -= k.vertices.size() * sizeof(float);
   k.vertices.clear();
-  const uint32_t stride = 4 + sh.colour;
-  const float aspect = vp[3] > 0 ? float(vp[2]) / float(vp[3]) : 1.0f;
-  Camera cam;
-  bool written = false;
-  const bool drawn = drawShadow(c, cs, sh, lo, uint32_t(n), instances, s.words, [&](const float* clip) {
-    cam = findCamera(s.mat4s, clip, total, stride, aspect, assumedFov());
-    if (!invertible(cam.projection)) return false;
-    record(c, mode, elements, lo, uint32_t(n), instances, attribs,
-           [&](float* out) {
-             toEye(cam.projection, clip, total, stride, out, out_stride);
-             if (sh.colour) copyColours(clip, total, sh.colour, out);
-             if (keep) k.vertices.assign(out, out + floats);
-             written = true;
-           },
-           cam, source);
-    return true;
-  });
-  if (!drawn) {
-    k.state = 0;  // captured again next time
-    return false;
-  }
-  if (!written) k.vertices = {};
   if (!keep) k.vertices.shrink_to_fit();
-  cs.kept_bytes += k.vertices.size() * sizeof(float);
+  // Drawn now, read back at the frame's end (flushPending): the batch is
+  // recorded now, in its place in the frame, its vertices and eye space
+  // filled in then.
+  const size_t offset = drawShadow(c, cs, sh, lo, uint32_t(n), instances, s.words);
+  k.state = 0;  // until its vertices are in
+  if (!record(c, mode, elements, lo, uint32_t(n), instances, attribs, [](float*) {}, Camera{}, source, true))
+    return true;  // not recorded (the frame's vertex budget): nothing to read back
+  if (!cs.hooked) {
+    c->setBeforeFrameEnd([](Context* ctx) { flushPending(ctx, contextState(ctx)); });
+    cs.hooked = true;
+  }
+  Pending p;
+  p.batch = c->batchCount() - 1;
+  p.vertices = total;
+  p.offset = offset;
+  p.colour = sh.colour;
+  p.aspect = vp[3] > 0 ? float(vp[2]) / float(vp[3]) : 1.0f;
+  p.mat4s = s.mat4s;
+  p.identity = identity;
+  p.keep = keep;
+  cs.pending.push_back(std::move(p));
   k.state = state;
   k.content = content;
-  k.content_valid = still && written;
+  k.content_valid = still;
   k.attribs = attribs;
-  k.camera = cam;
   return true;
 }
 

@@ -79,12 +79,26 @@ struct Kept {
   uint64_t frame = 0;            // the last frame it was drawn in
 };
 
+// A draw captured during the frame, read back at its end (capture.cpp).
+struct Pending {
+  uint32_t batch = 0, vertices = 0;  // its batch in the frame's Stream, and its vertex count
+  size_t offset = 0;                 // bytes into the layer's buffer
+  uint8_t colour = 0;                // colour components after each position
+  float aspect = 1;                  // of the viewport, for a fitted projection
+  std::vector<Mat4> mat4s;           // the program's mat4 values (camera candidates)
+  uint64_t identity = 0;             // the draw's (its Kept entry)
+  bool keep = false;                 // its vertices are kept for the frames after
+};
+
 struct ContextState {
   bool known = false, ok = false, es = false;
   int major = 0, minor = 0;
   GLuint feedback = 0, buffer = 0;
   GLuint queries[2] = {0, 0};  // primitives generated and written, for replayed draws
   size_t capacity = 0;  // bytes
+  std::vector<Pending> pending;  // the frame's captured draws not read back yet
+  size_t used = 0;               // bytes of the buffer they take
+  bool hooked = false;           // the mirror calls flushPending at the frame's end
   // Captured draws by identity (the draw call and its occurrence in the frame).
   std::unordered_map<uint64_t, Kept> kept;
   size_t kept_bytes = 0;
@@ -112,6 +126,10 @@ void linkShadowOf(GLuint program, const ContextState& cs, const std::vector<GLui
 // The kind and component count of a uniform type; opaque: a sampler or
 // image (an int, the unit). False for doubles (not copied).
 bool typeInfo(GLenum type, Kind& kind, uint8_t& components, bool& opaque);
+
+// capture.cpp
+// Reads back the frame's captured draws and fills in their batches.
+void flushPending(Context* c, ContextState& cs);
 
 // inputs.cpp
 // Reads the program's uniform values into words (as the shadow's uniforms
