@@ -74,6 +74,8 @@ ContextState& contextState(Context* c) {
     s.minor = dot ? std::atoi(dot + 1) : 0;
     // Transform feedback objects: GL 4.0 (ARB_transform_feedback2), OpenGL ES 3.0.
     s.ok = s.es ? s.major >= 3 : s.major >= 4;
+    s.indirect = s.es ? s.at_least(3, 1) : s.major >= 4;
+    s.base_instance = !s.es && s.at_least(4, 2);
   }
   return s;
 }
@@ -259,8 +261,9 @@ namespace {
 // program wait for GL to finish the frame so far); returns the byte offset
 // of their clip positions (x y z w, then the colour output). Every piece of
 // state touched is put back.
-size_t drawShadow(Context* c, ContextState& cs, const Shadow& sh, uint32_t lo, uint32_t n, uint32_t instances,
+size_t drawShadow(Context* c, ContextState& cs, const Shadow& sh, uint32_t lo, uint32_t n, Instances in,
                   const std::vector<uint32_t>& words) {
+  const uint32_t instances = in.count;
   const size_t bytes = size_t(n) * instances * (4 + sh.colour) * sizeof(float);
   // A buffer too small is read back first, then grown (growing drops its contents).
   if (cs.used + bytes > cs.capacity) flushPending(c, cs);
@@ -268,7 +271,9 @@ size_t drawShadow(Context* c, ContextState& cs, const Shadow& sh, uint32_t lo, u
   const Saved saved = bindShadow(c, cs, sh, offset + bytes, words);
   CALL(glBindBufferRange, (GL_TRANSFORM_FEEDBACK_BUFFER, 0, cs.buffer, GLintptr(offset), GLsizeiptr(bytes)));
   CALL(glBeginTransformFeedback, (GL_POINTS));
-  if (instances > 1) CALL(glDrawArraysInstanced, (GL_POINTS, GLint(lo), GLsizei(n), GLsizei(instances)));
+  if (in.base)
+    CALL(glDrawArraysInstancedBaseInstance, (GL_POINTS, GLint(lo), GLsizei(n), GLsizei(instances), in.base));
+  else if (instances > 1) CALL(glDrawArraysInstanced, (GL_POINTS, GLint(lo), GLsizei(n), GLsizei(instances)));
   else CALL(glDrawArrays, (GL_POINTS, GLint(lo), GLsizei(n)));
   CALL(glEndTransformFeedback, ());
   restore(c, saved);
@@ -362,7 +367,8 @@ bool record(Context* c, uint32_t mode, const std::vector<uint32_t>& elements, ui
 // attribute state, elements and vertex data are those it had the frame
 // before is recorded from what was kept then.
 bool capture(Context* c, ContextState& cs, const Shadow& sh, uint32_t mode, const std::vector<uint32_t>& elements,
-             uint32_t lo, uint32_t hi, uint32_t instances, uint64_t identity) {
+             uint32_t lo, uint32_t hi, Instances in, uint64_t identity) {
+  const uint32_t instances = in.count;
   if (elements.empty() || hi < lo || instances == 0) return false;
   const uint64_t n = uint64_t(hi) - lo + 1;
   if (n * instances > kMaxVertices) return false;
@@ -371,8 +377,8 @@ bool capture(Context* c, ContextState& cs, const Shadow& sh, uint32_t mode, cons
   GLint vp[4] = {0, 0, 1, 1};
   CALL(glGetIntegerv, (GL_VIEWPORT, vp));
   uint64_t state = readState(cs, c->vertexStage().program, sh, s.words, s.mat4s) ^ sh.serial;
-  const uint64_t draw[3] = {uint64_t(mode) << 32 | instances, uint64_t(lo) << 32 | n,
-                            uint64_t(uint32_t(vp[2])) << 32 | uint32_t(vp[3])};
+  const uint64_t draw[4] = {uint64_t(mode) << 32 | instances, uint64_t(lo) << 32 | n,
+                            uint64_t(uint32_t(vp[2])) << 32 | uint32_t(vp[3]), in.base};
   state = scene::hashBulk(draw, sizeof draw, state);
   state = scene::hashBulk(elements.data(), elements.size() * sizeof(uint32_t), state);
   auto [at, fresh] = cs.kept.try_emplace(identity);
@@ -384,7 +390,7 @@ bool capture(Context* c, ContextState& cs, const Shadow& sh, uint32_t mode, cons
   const bool still = !fresh && sh.keepable && k.state == state;
   uint64_t content = 0;
   bool client = k.client;
-  if (still || fresh) content = contentHash(cs, sh, lo, uint32_t(n), instances, client);
+  if (still || fresh) content = contentHash(cs, sh, lo, uint32_t(n), in, client);
   if (fresh) k.id_version = uint32_t(content ^ (content >> 32));
   const scene::Source source{client ? scene::SourceKind::ClientArray : scene::SourceKind::BufferObject,
                              uint32_t(identity ^ (identity >> 32)), k.id_version};
@@ -408,7 +414,7 @@ bool capture(Context* c, ContextState& cs, const Shadow& sh, uint32_t mode, cons
   // Drawn now, read back at the frame's end (flushPending): the batch is
   // recorded now, in its place in the frame, its vertices and eye space
   // filled in then.
-  const size_t offset = drawShadow(c, cs, sh, lo, uint32_t(n), instances, s.words);
+  const size_t offset = drawShadow(c, cs, sh, lo, uint32_t(n), in, s.words);
   k.state = 0;  // until its vertices are in
   if (!record(c, mode, elements, lo, uint32_t(n), instances, attribs, [](float*) {}, Camera{}, source, true))
     return true;  // not recorded (the frame's vertex budget): nothing to read back
@@ -583,38 +589,80 @@ bool capturable(Context* c) {
   return usableShadow(c, cs) != nullptr;
 }
 
-bool captureArrays(Context* c, uint32_t mode, int32_t first, int32_t count, uint32_t instances) {
+bool captureArrays(Context* c, uint32_t mode, int32_t first, int32_t count, uint32_t instances, uint32_t base_instance) {
   ContextState& cs = contextState(c);
   const std::shared_ptr<Shadow> sh = first >= 0 && count > 0 ? usableShadow(c, cs) : nullptr;
-  if (!sh) return false;
-  const uint64_t call[2] = {uint64_t(mode) << 32 | instances, uint64_t(uint32_t(first)) << 32 | uint32_t(count)};
+  if (!sh || (base_instance && !cs.base_instance)) return false;
+  const uint64_t call[3] = {uint64_t(mode) << 32 | instances, uint64_t(uint32_t(first)) << 32 | uint32_t(count),
+                            base_instance};
   const uint64_t id = drawIdentity(c, cs, scene::hashBulk(call, sizeof call, 0x417272617973ull));
   if (sh->last != GL_VERTEX_SHADER)
     return captureReplay(c, cs, *sh, uint64_t(count) * instances, id, [&] {
-      if (instances > 1) CALL(glDrawArraysInstanced, (mode, first, count, GLsizei(instances)));
+      if (base_instance) CALL(glDrawArraysInstancedBaseInstance, (mode, first, count, GLsizei(instances), base_instance));
+      else if (instances > 1) CALL(glDrawArraysInstanced, (mode, first, count, GLsizei(instances)));
       else CALL(glDrawArrays, (mode, first, count));
     });
   std::vector<uint32_t>& e = scratch().elements;
   e.resize(size_t(count));
   for (int32_t i = 0; i < count; ++i) e[size_t(i)] = uint32_t(first) + uint32_t(i);
-  return capture(c, cs, *sh, mode, e, uint32_t(first), uint32_t(first) + uint32_t(count) - 1, instances, id);
+  return capture(c, cs, *sh, mode, e, uint32_t(first), uint32_t(first) + uint32_t(count) - 1, {instances, base_instance},
+                 id);
 }
 
 bool captureElements(Context* c, uint32_t mode, int32_t count, uint32_t type, const void* indices, int32_t base,
-                     uint32_t instances) {
+                     uint32_t instances, uint32_t base_instance) {
   ContextState& cs = contextState(c);
   const std::shared_ptr<Shadow> sh = usableShadow(c, cs);
-  if (!sh || count <= 0) return false;
-  const uint64_t call[3] = {uint64_t(mode) << 32 | instances, uint64_t(type) << 32 | uint32_t(count),
-                            uint64_t(reinterpret_cast<uintptr_t>(indices)) ^ uint64_t(uint32_t(base)) << 40};
+  if (!sh || count <= 0 || (base_instance && !cs.base_instance)) return false;
+  const uint64_t call[4] = {uint64_t(mode) << 32 | instances, uint64_t(type) << 32 | uint32_t(count),
+                            uint64_t(reinterpret_cast<uintptr_t>(indices)) ^ uint64_t(uint32_t(base)) << 40,
+                            base_instance};
   const uint64_t id = drawIdentity(c, cs, scene::hashBulk(call, sizeof call, 0x456c656dull));
   if (sh->last != GL_VERTEX_SHADER)
     return captureReplay(c, cs, *sh, uint64_t(count) * instances, id, [&] {
-      CALL(glDrawElementsInstancedBaseVertex, (mode, count, type, indices, GLsizei(instances), base));
+      if (base_instance)
+        CALL(glDrawElementsInstancedBaseVertexBaseInstance,
+             (mode, count, type, indices, GLsizei(instances), base, base_instance));
+      else CALL(glDrawElementsInstancedBaseVertex, (mode, count, type, indices, GLsizei(instances), base));
     });
   uint32_t lo = 0, hi = 0;
   if (!readElements(cs, count, type, indices, base, scratch().elements, lo, hi)) return false;
-  return capture(c, cs, *sh, mode, scratch().elements, lo, hi, instances, id);
+  return capture(c, cs, *sh, mode, scratch().elements, lo, hi, {instances, base_instance}, id);
+}
+
+uint32_t captureIndirect(Context* c, uint32_t mode, uint32_t type, bool elements, const void* indirect, int32_t n,
+                         int32_t stride) {
+  ContextState& cs = contextState(c);
+  const size_t size = elements ? 5 * sizeof(uint32_t) : 4 * sizeof(uint32_t);
+  if (n <= 0) return 0;
+  if (stride < 0 || !cs.indirect) return uint32_t(n);
+  const size_t step = stride ? size_t(stride) : size;
+  // The commands, from the indirect buffer bound (or client memory).
+  std::vector<uint32_t> commands(size_t(n) * 5);
+  GLint buffer = 0;
+  CALL(glGetIntegerv, (GL_DRAW_INDIRECT_BUFFER_BINDING, &buffer));
+  const uintptr_t at = reinterpret_cast<uintptr_t>(indirect);
+  for (int32_t i = 0; i < n; ++i) {
+    uint32_t* cmd = &commands[size_t(i) * 5];
+    if (buffer) {
+      if (!readBuffer(cs, GLuint(buffer), GLint64(at + size_t(i) * step), size, cmd)) return uint32_t(n);
+    } else {
+      if (!indirect) return uint32_t(n);
+      std::memcpy(cmd, reinterpret_cast<const uint8_t*>(indirect) + size_t(i) * step, size);
+    }
+  }
+  uint32_t missed = 0;
+  const size_t index_size = indexSize(type);
+  for (int32_t i = 0; i < n; ++i) {
+    const uint32_t* cmd = &commands[size_t(i) * 5];
+    if (cmd[1] == 0) continue;  // no instances: nothing drawn
+    const bool ok = elements ? captureElements(c, mode, int32_t(cmd[0]), type,
+                                               reinterpret_cast<const void*>(uintptr_t(cmd[2]) * index_size),
+                                               int32_t(cmd[3]), cmd[1], cmd[4])
+                             : captureArrays(c, mode, int32_t(cmd[2]), int32_t(cmd[0]), cmd[1], cmd[3]);
+    missed += ok ? 0 : 1;
+  }
+  return missed;
 }
 
 void programLinked(Context* c, uint32_t program) {

@@ -61,9 +61,16 @@ bool capturable(Context* c);
 
 // After the real draw, with a program current: captures it and records it
 // into the mirror; false when it could not (the caller counts it).
-// instances: of an instanced draw (1 otherwise; base instance 0).
-bool captureArrays(Context* c, uint32_t mode, int32_t first, int32_t count, uint32_t instances = 1);
+// instances: of an instanced draw (1 otherwise), from base_instance.
+bool captureArrays(Context* c, uint32_t mode, int32_t first, int32_t count, uint32_t instances = 1,
+                   uint32_t base_instance = 0);
 bool captureElements(Context* c, uint32_t mode, int32_t count, uint32_t type, const void* indices, int32_t base_vertex,
-                     uint32_t instances = 1);
+                     uint32_t instances = 1, uint32_t base_instance = 0);
+// Indirect draws: their commands read from the bound GL_DRAW_INDIRECT_BUFFER
+// (or client memory), each captured as the direct draw it stands for;
+// returns how many were not (the caller counts them). n commands, stride
+// bytes apart (0: tightly packed); elements: of glDrawElementsIndirect.
+uint32_t captureIndirect(Context* c, uint32_t mode, uint32_t type, bool elements, const void* indirect, int32_t n,
+                         int32_t stride);
 
 }  // namespace restyle::intercept::glsl

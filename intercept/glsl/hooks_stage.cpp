@@ -49,20 +49,29 @@ uint64_t positive(GLsizei n) { return n > 0 ? uint64_t(n) : 0; }
 
 namespace glsl = restyle::intercept::glsl;
 
-// Instanced and base-vertex draws: captured with a GLSL program current
-// (base instance 0), else counted as not captured.
+// Instanced and base-vertex draws: captured with a GLSL program current,
+// else counted as not captured.
 void arrays(Context* c, GLenum mode, GLint first, GLsizei count, GLsizei instances, GLuint base_instance) {
-  if (c->vertexStage().program && base_instance == 0 && instances > 0 &&
-      glsl::captureArrays(c, mode, first, count, uint32_t(instances)))
+  if (c->vertexStage().program && instances > 0 &&
+      glsl::captureArrays(c, mode, first, count, uint32_t(instances), base_instance))
     return;
   c->unrecordedDraws(1, positive(count));
 }
 void elements(Context* c, GLenum mode, GLsizei count, GLenum type, const void* indices, GLsizei instances, GLint base,
               GLuint base_instance) {
-  if (c->vertexStage().program && base_instance == 0 && instances > 0 &&
-      glsl::captureElements(c, mode, count, type, indices, base, uint32_t(instances)))
+  if (c->vertexStage().program && instances > 0 &&
+      glsl::captureElements(c, mode, count, type, indices, base, uint32_t(instances), base_instance))
     return;
   c->unrecordedDraws(1, positive(count));
+}
+
+// Indirect draws: captured with a GLSL program current (all their
+// commands), else counted as not captured.
+void indirectDraws(Context* c, GLenum mode, GLenum type, bool elements, const void* indirect, GLsizei n,
+                   GLsizei stride) {
+  const uint32_t missed = c->vertexStage().program ? glsl::captureIndirect(c, mode, type, elements, indirect, n, stride)
+                                                   : uint32_t(positive(n));
+  if (missed) c->unrecordedDraws(missed, 0);
 }
 
 }  // namespace
@@ -125,15 +134,17 @@ RESTYLE_VOID_HOOK(glMultiDrawElementsBaseVertex,
                   (mode, count, type, indices, n, base),
                   if (count && indices && base) for (GLsizei i = 0; i < n; ++i)
                       elements(ctx, mode, count[i], type, indices[i], 1, base[i], 0))
+// Indirect draws: their commands read back, each captured as the draw it
+// stands for.
 RESTYLE_VOID_HOOK(glDrawArraysIndirect, (GLenum mode, const void* indirect), (mode, indirect),
-                  ctx->unrecordedDraws(1, 0))
+                  indirectDraws(ctx, mode, 0, false, indirect, 1, 0))
 RESTYLE_VOID_HOOK(glDrawElementsIndirect, (GLenum mode, GLenum type, const void* indirect), (mode, type, indirect),
-                  ctx->unrecordedDraws(1, 0))
+                  indirectDraws(ctx, mode, type, true, indirect, 1, 0))
 RESTYLE_VOID_HOOK(glMultiDrawArraysIndirect, (GLenum mode, const void* indirect, GLsizei n, GLsizei stride),
-                  (mode, indirect, n, stride), ctx->unrecordedDraws(uint32_t(positive(n)), 0))
+                  (mode, indirect, n, stride), indirectDraws(ctx, mode, 0, false, indirect, n, stride))
 RESTYLE_VOID_HOOK(glMultiDrawElementsIndirect,
                   (GLenum mode, GLenum type, const void* indirect, GLsizei n, GLsizei stride),
-                  (mode, type, indirect, n, stride), ctx->unrecordedDraws(uint32_t(positive(n)), 0))
+                  (mode, type, indirect, n, stride), indirectDraws(ctx, mode, type, true, indirect, n, stride))
 RESTYLE_VOID_HOOK(glMultiDrawArraysIndirectCount,
                   (GLenum mode, const void* indirect, GLintptr n, GLsizei max, GLsizei stride),
                   (mode, indirect, n, max, stride), ctx->unrecordedDraws(1, 0))

@@ -189,8 +189,8 @@ void applyUniforms(const Shadow& sh, const std::vector<uint32_t>& words) {
   }
 }
 
-uint64_t contentHash(const ContextState& cs, const Shadow& sh, uint32_t lo, uint32_t n, uint32_t instances,
-                     bool& client) {
+uint64_t contentHash(const ContextState& cs, const Shadow& sh, uint32_t lo, uint32_t n, Instances in, bool& client) {
+  const uint32_t instances = in.count;
   client = false;
   // The byte range each buffer is read over (the union of its attributes').
   std::map<GLint, std::pair<uint64_t, uint64_t>> ranges;
@@ -198,7 +198,7 @@ uint64_t contentHash(const ContextState& cs, const Shadow& sh, uint32_t lo, uint
   for (GLuint loc : sh.attributes) {
     const AttribSource a = attribSource(cs, loc);
     if (!a.enabled) continue;
-    const uint64_t first = a.divisor ? 0 : lo;
+    const uint64_t first = a.divisor ? in.base : lo;
     const uint64_t count = a.divisor ? (uint64_t(std::max(instances, 1u)) - 1) / uint64_t(a.divisor) + 1 : n;
     const uint64_t begin = a.pointer + first * uint64_t(a.stride);
     const uint64_t end = begin + (count - 1) * uint64_t(a.stride) + a.element;

@@ -90,8 +90,14 @@ struct Pending {
   bool keep = false;                 // its vertices are kept for the frames after
 };
 
+// The instances of a draw: how many, from which.
+struct Instances {
+  uint32_t count = 1, base = 0;
+};
+
 struct ContextState {
   bool known = false, ok = false, es = false;
+  bool indirect = false, base_instance = false;  // indirect draws, base instances (GL 4.0 and 4.2)
   int major = 0, minor = 0;
   GLuint feedback = 0, buffer = 0;
   GLuint queries[2] = {0, 0};  // primitives generated and written, for replayed draws
@@ -141,10 +147,9 @@ uint64_t readState(const ContextState& cs, GLuint program, const Shadow& sh, std
 // Sets the shadow's uniforms (bound) to the values read.
 void applyUniforms(const Shadow& sh, const std::vector<uint32_t>& words);
 // The hash of the vertex data the draw reads (vertices lo .. lo + n - 1,
-// instances): buffer ranges read back, client memory read in place.
+// its instances): buffer ranges read back, client memory read in place.
 // client: some attribute reads client memory.
-uint64_t contentHash(const ContextState& cs, const Shadow& sh, uint32_t lo, uint32_t n, uint32_t instances,
-                     bool& client);
+uint64_t contentHash(const ContextState& cs, const Shadow& sh, uint32_t lo, uint32_t n, Instances in, bool& client);
 // Reads size bytes at offset of a buffer object; false when it is mapped or too small.
 bool readBuffer(const ContextState& cs, GLuint buffer, GLint64 offset, size_t size, void* out);
 

@@ -14,11 +14,16 @@
  *   4. one triangle, glDrawArrays, while a GL_PRIMITIVES_GENERATED query
  *      counts it (restyle leaves such draws uncaptured: its own draw would
  *      count);
+ *   5. where the context is OpenGL 4.2 or later (Mesa gives 4.5 for the
+ *      3.3 asked), the cube's second copy again, glDrawElementsIndirect from
+ *      a GL_DRAW_INDIRECT_BUFFER (36 indices, one instance, base vertex 8,
+ *      base instance 1): instance 0, moved by +3: 12 triangles;
  * the program's own transform feedback captures draw 1's gl_Position into
  * its buffer. After the
  * frame it prints "frame F feedback H primitives N" (H: FNV-1a of its
  * feedback buffer, read with glGetBufferSubData), and at the end
- * "glGetError: 0x%04x". The camera turns 3 degrees a frame.
+ * "indirect: yes|no" (whether draw 5 was made) and "glGetError: 0x%04x".
+ * The camera turns 3 degrees a frame.
  *
  * usage: app_glsl_core FRAMES
  */
@@ -178,6 +183,17 @@ int main(int argc, char** argv) {
   glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, feedback_buffer);
   glBufferData(GL_TRANSFORM_FEEDBACK_BUFFER, 36 * 16, NULL, GL_STREAM_READ);
   glGenQueries(1, &query);
+  GLint major = 0, minor = 0;
+  glGetIntegerv(GL_MAJOR_VERSION, &major);
+  glGetIntegerv(GL_MINOR_VERSION, &minor);
+  const int indirect = major > 4 || (major == 4 && minor >= 2);
+  GLuint command_buffer = 0;
+  if (indirect) {
+    const GLuint command[5] = {36, 1, 0, 8, 1};  /* count, instances, first index, base vertex, base instance */
+    glGenBuffers(1, &command_buffer);
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, command_buffer);
+    glBufferData(GL_DRAW_INDIRECT_BUFFER, sizeof command, command, GL_STATIC_DRAW);
+  }
   glEnable(GL_DEPTH_TEST);
   glClearColor(0.1f, 0.15f, 0.35f, 1.0f);
   glViewport(0, 0, WIN_W, WIN_H);
@@ -204,6 +220,7 @@ int main(int argc, char** argv) {
     glBeginQuery(GL_PRIMITIVES_GENERATED, query);
     glDrawArrays(GL_TRIANGLES, 16, 3);
     glEndQuery(GL_PRIMITIVES_GENERATED);
+    if (indirect) glDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_SHORT, 0);
     GLuint primitives = 0;
     glGetQueryObjectuiv(query, GL_QUERY_RESULT, &primitives);
     float out[36 * 4];
@@ -215,6 +232,7 @@ int main(int argc, char** argv) {
     printf("frame %d feedback %016llx primitives %u\n", f, h, primitives);
     glXSwapBuffers(dpy, win);
   }
+  printf("indirect: %s\n", indirect ? "yes" : "no");
   printf("glGetError: 0x%04x\n", glGetError());
   glXMakeCurrent(dpy, None, NULL);
   glXDestroyContext(dpy, ctx);

@@ -320,12 +320,14 @@ Matrices coreMatricesOf(int f) {
 }
 
 // A core-profile program: matrices in a uniform block, an element buffer,
-// an instanced base-vertex draw, primitive restart; its own transform
-// feedback and its primitives query see what they see without the layer.
+// an instanced base-vertex draw, primitive restart, an indirect draw with a
+// base instance; its own transform feedback and its primitives query see
+// what they see without the layer.
 TEST_F(GlslE2E, CoreProfileDrawsAreCapturedExactlyAndTheProgramsResultsAreItsOwn) {
   const ProcResult native = run({binPath("app_glsl_core"), "6"}, env(), kTimeout);
   ASSERT_TRUE(native.ok()) << native.describe() << "\n" << native.err;
   ASSERT_NE(native.out.find("primitives 1\n"), std::string::npos) << native.out;
+  ASSERT_NE(native.out.find("indirect: yes\n"), std::string::npos) << "Mesa gives OpenGL 4.2 or later\n" << native.out;
   const ProcResult styled = restyled({"--present", "headless", "--style", "toon", "--out", tmp_.file("o"), "--validate"},
                                      {binPath("app_glsl_core"), "6"});
   ASSERT_TRUE(styled.ok()) << styled.describe() << "\n" << styled.err;
@@ -349,7 +351,8 @@ TEST_F(GlslE2E, CoreProfileDrawsAreCapturedExactlyAndTheProgramsResultsAreItsOwn
     return p;
   };
   // The captured vertices in order: draw 1 (0..7), draw 2's instances 0 and
-  // 1 (8..15 twice), draw 3 (16..23).
+  // 1 (8..15 twice), draw 3 (16..23), the indirect draw 5 (8..15 as
+  // instance 0).
   std::vector<std::array<double, 4>> want_object;
   for (uint32_t i = 0; i < 8; ++i) want_object.push_back(corner(i));
   for (int inst = 0; inst < 2; ++inst)
@@ -359,6 +362,11 @@ TEST_F(GlslE2E, CoreProfileDrawsAreCapturedExactlyAndTheProgramsResultsAreItsOwn
       want_object.push_back(p);
     }
   for (uint32_t i = 16; i < 24; ++i) {
+    auto p = corner(i);
+    p[0] += 3.0;
+    want_object.push_back(p);
+  }
+  for (uint32_t i = 8; i < 16; ++i) {
     auto p = corner(i);
     p[0] += 3.0;
     want_object.push_back(p);
@@ -382,7 +390,8 @@ TEST_F(GlslE2E, CoreProfileDrawsAreCapturedExactlyAndTheProgramsResultsAreItsOwn
       vertices += b.vertex_count;
     }
     EXPECT_EQ(vertices, want_object.size());
-    EXPECT_EQ(triangles, 12u + 24u + 4u);
+    EXPECT_EQ(triangles, 12u + 24u + 4u + 12u);
+    EXPECT_EQ(s.batches.size(), 4u) << "a batch per captured draw";
     EXPECT_LT(worst, 1e-5) << "eye positions against the CPU's";
   }
 }
