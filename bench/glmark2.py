@@ -182,9 +182,14 @@ def write_doc(args, rows):
               "  are captured as geometry; their look is the program's textures and fragment shaders, which a",
               "  style does not reproduce (the program's own pixels as a style input is a later step).",
               "- The capture cost is the second run of every vertex shader over the draw's vertex range into",
-              "  transform feedback, on the CPU here (llvmpipe): large for small frames and for vertex-heavy",
-              "  scenes at this small window size, where the program's fragment work is small. The layer's own",
-              "  code is under 1% of the samples (perf on `refract`); the rest is llvmpipe running the shadow.",
+              "  transform feedback (llvmpipe's draw module runs it on the CPU here, with its stream-output",
+              "  path), read back once at the frame's end; these scenes move every frame, so no draw is taken",
+              "  from the frame before. It is large for small frames (1-4 ms) and for vertex-heavy scenes at",
+              "  this small window size, where the program's own fragment work is small; the layer's own code",
+              "  is under 10% of the samples (perf on `build`: toEye, findCamera, the Stream). Scenes of many",
+              "  small draws pay about 25 us a draw in Mesa for the switch to the shadow program and its",
+              "  transform-feedback draw (`ideas`: 180 draws a frame). bench/capture.cpp (docs/performance.md)",
+              "  measures the capture at 100k and 1M vertices, moving and still.",
               ""]
     with open(args.doc, "w") as f:
         f.write("\n".join(lines))
