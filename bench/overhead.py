@@ -12,8 +12,13 @@ Programs (all in Debian or built here):
   - es2gears_x11 (mesa-utils): GLES 2 through EGL, GLSL programs and vertex
     buffers, captured after their vertex stage: native, passthrough, the
     overlay with toon without and with --skip-app-draws.
-  (glmark2 is measured by bench/glmark2.py: it reaches its swap through a
-  loader that swapcount.c does not see.)
+  - glmark2 (glmark2-x11): two scenes (GLMARK2_SCENES) at 640x480, native
+    and the overlay with toon without and with --skip-app-draws. It reaches
+    its swap through a loader swapcount.c does not see: each run is one
+    scene for --seconds (glmark2's own duration), its fps the one glmark2
+    says, the styled frames the lines of restyle's --stats file over that
+    time, CPU time that of the processes run. bench/glmark2.py measures
+    the capture of its whole default list.
 
 Every run preloads bench/swapcount.c (built here with cc) into the program,
 natively too, which counts frames at the program's swap (or glFinish) for
@@ -37,12 +42,14 @@ librestyle.so's share of the CPU samples under perf (at most 3%; "not
 judged" without perf).
 
 Usage: overhead.py BUILD_DIR [--rounds N] [--seconds S] [--warmup S]
-                   [--sizes WxH,...] [--only glxgears,demo,es2gears] [--pairs N]
+                   [--sizes WxH,...] [--only glxgears,demo,es2gears,glmark2] [--pairs N]
 Prints Markdown tables on stdout, progress on stderr.
 """
 import argparse
 import json
 import os
+import re
+import resource
 import shutil
 import signal
 import statistics
@@ -54,6 +61,9 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 DISPLAY_HZ = 60.0  # a user sees at most the display's refresh rate
+# Two glmark2 scenes drawn with GLSL programs: one mesh of 7k triangles
+# from a vertex buffer, and a lit mesh of 14k.
+GLMARK2_SCENES = ["build:use-vbo=true", "shading:shading=phong"]
 PASSTHROUGH_MARGIN = 0.03  # passthrough's goal: within 3% of native
 
 
@@ -90,6 +100,8 @@ class Runner:
     def run(self, program, restyle_args, finish=False, perf=None):
         """One run; returns (fps, cpu ms per frame, styled fps or None, latency or None).
         perf: a file for `perf record` of the whole run."""
+        if program[0] == "glmark2":
+            return self.run_glmark2(program, restyle_args)
         self.n += 1
         out = os.path.join(self.tmp, "count-%d.txt" % self.n)
         stats = os.path.join(self.tmp, "stats-%d.jsonl" % self.n)
@@ -143,6 +155,35 @@ class Runner:
                 styled_frames / seconds if styled and styled_frames >= 0 else None, latency)
 
 
+    def run_glmark2(self, program, restyle_args):
+        """glmark2 reaches its swap through a loader swapcount.c does not
+        see: it runs one scene for --seconds (its own `duration`) and says its
+        own fps; the styled frames are the --stats lines over that time."""
+        self.n += 1
+        stats = os.path.join(self.tmp, "stats-%d.jsonl" % self.n)
+        env = dict(os.environ, DISPLAY=self.display, vblank_mode="0", XDG_RUNTIME_DIR=self.runtime)
+        env.pop("LD_PRELOAD", None)
+        prog = program[:2] + ["%s:duration=%g" % (program[2], self.a.seconds)] + program[3:]
+        styled = restyle_args is not None and "passthrough" not in restyle_args
+        cmd = prog if restyle_args is None else (
+            [self.restyle, "run"] + restyle_args + (["--stats", stats] if styled else []) + ["--"] + prog)
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=self.a.seconds + 60)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        m = re.search(r"FPS: (\d+)", p.stdout)
+        if not m:
+            sys.exit("overhead: no FPS from %s:\n%s" % (" ".join(cmd), (p.stdout + p.stderr)[-2000:]))
+        fps = float(m.group(1))
+        cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+        styled_fps, latency = None, None
+        if styled:
+            lines = [json.loads(l) for l in open(stats) if l.strip()] if os.path.exists(stats) else []
+            styled_fps = len(lines) / self.a.seconds
+            lat = [l["render_ms"]["latency"] for l in lines if "latency" in l.get("render_ms", {})]
+            latency = statistics.median(lat) if lat else None
+        return fps, 1000.0 * cpu / max(fps * self.a.seconds, 1), styled_fps, latency
+
+
 def layer_share(runner, argv, rargs, finish):
     """One passthrough run under `perf record -e cpu-clock` (all of the
     program's threads): the percentage of its samples in librestyle.so, the
@@ -192,6 +233,9 @@ def configurations(a, build):
     shader_programs = []
     if "es2gears" in only and shutil.which("es2gears_x11"):
         shader_programs.append(("es2gears_x11 (GLES 2, EGL)", ["es2gears_x11"]))
+    if "glmark2" in only and shutil.which("glmark2"):
+        for scene in GLMARK2_SCENES:
+            shader_programs.append(("glmark2 %s 640x480" % scene, ["glmark2", "-b", scene, "-s", "640x480"]))
     for name, prog in shader_programs:
         cfgs.append((name, "native", prog, None, False))
         cfgs.append((name, "passthrough", prog, ["--present", "passthrough"], False))
@@ -208,7 +252,7 @@ def main():
     ap.add_argument("--seconds", type=float, default=3.0)
     ap.add_argument("--warmup", type=float, default=1.5)
     ap.add_argument("--sizes", default="640x480,1280x720")
-    ap.add_argument("--only", default="glxgears,demo,es2gears")
+    ap.add_argument("--only", default="glxgears,demo,es2gears,glmark2")
     ap.add_argument("--pairs", type=int, default=3)
     a = ap.parse_args()
     cfgs = configurations(a, os.path.abspath(a.build))

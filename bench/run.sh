@@ -29,7 +29,7 @@ cd "$(dirname "$0")/.."
 # In running order, with the expected minutes of the full run (the whole
 # run is meant to take 12-16 minutes on a 2-core machine).
 SECTIONS=(overhead reconstruct render weld silhouette stability needs fov capture vector)
-declare -A MINUTES=([overhead]=6.5 [reconstruct]=2.5 [render]=1.5 [weld]=0.3 [silhouette]=1.5 [stability]=0.2 [needs]=0.3 [fov]=0.1 [capture]=3 [vector]=0.3)
+declare -A MINUTES=([overhead]=8 [reconstruct]=2.5 [render]=1.5 [weld]=0.3 [silhouette]=1.5 [stability]=0.2 [needs]=0.3 [fov]=0.1 [capture]=3 [vector]=0.3)
 
 out=docs/performance.md
 plots=docs/plots
@@ -132,7 +132,12 @@ librestyle.so's share of the CPU samples under \`perf record\` (at most 3%;
 - es2gears_x11 (mesa-utils, GLES 2 through EGL, GLSL programs): its draws
   are captured after their vertex shader (intercept/glsl/) and its EGL
   window gets the overlay, with toon without and with --skip-app-draws.
-  glmark2's scenes are measured by bench/glmark2.py (docs/glsl-programs.md).
+- glmark2 (GLSL programs, two scenes at 640x480): it reaches its swap
+  through a loader bench/swapcount.c does not see, so each run is one scene
+  for 2 s (glmark2's own \`duration\`, no warm-up cut), its *fps* the one
+  glmark2 reports, *styled frames/s* restyle's \`--stats\` lines over those
+  2 s, *CPU ms/frame* the CPU time of the processes run. Its whole default
+  list is measured by bench/glmark2.py (docs/glsl-programs.md).
 
 DOC
   # shellcheck disable=SC2086
