@@ -13,8 +13,12 @@
 //     topology is exact;
 //   - a geometry or tessellation stage: the draw made again as the program
 //     made it, its output primitives captured (a soup the scene welds).
-// camera.h turns clip space into an eye space; the mirror records the
-// batch (Context::drawCaptured), one batch and one object per draw. A draw
+// The vertex-stage draws of a frame are read back once, at its end (the
+// mirror calls flushPending first thing in endFrame): each is recorded at
+// its draw, in its place in the frame, and its vertices and eye space
+// filled in then. camera.h turns clip space into an eye space; the mirror
+// records the batch (Context::drawCaptured), one batch and one object per
+// draw. A draw
 // whose uniforms, uniform blocks, attribute state, elements and vertex
 // data are what they were at the frame before is recorded from what was
 // kept then (within 256 MiB per context), not drawn again.
@@ -31,7 +35,9 @@
 // give back the shaders of those), a query that counts primitives is
 // active, the current program is flagged for deletion (binding the shadow
 // would delete it), the context lacks transform feedback objects (GL 4.0,
-// OpenGL ES 3.0), or the index data cannot be read.
+// OpenGL ES 3.0), the index data or indirect commands cannot be read, or a
+// base instance is asked of OpenGL ES. A frame whose read-back fails (its
+// context not current at its end) is dropped, not handed on half empty.
 #pragma once
 
 #include <cstdint>
