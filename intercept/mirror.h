@@ -212,7 +212,7 @@ class Context {
   // space once they are.
   float* batchVertices(uint32_t batch);
   void setBatchEyeSpace(uint32_t batch, const std::array<float, 16>& projection, scene::EyeSpace eye_space);
-  // The index of the last batch recorded.
+  // How many batches the frame has (the last one recorded is batchCount() - 1).
   uint32_t batchCount() const { return uint32_t(stream_.batches.size()); }
 
   // The current Stream (for tests).
