@@ -9,6 +9,7 @@
  *          generic vertex attributes from a buffer object, the
  *          model-view-projection matrix as a uniform, glDrawArrays;
  *   split  the same, the projection and the model-view as two uniforms;
+ *   three  the same, the projection, the view and the model as three uniforms;
  *   gs     the same through a program with a pass-through geometry shader
  *          (GLSL 1.50);
  *   binary the glsl program loaded again from its own binary
@@ -23,7 +24,7 @@
  * fixed-function way while DIR/to-ff exists and DIR/to-glsl does not (the
  * test's switch).
  *
- * usage: app_glsl DIR glsl|split|gs|binary|pipeline|ff|mixed [FRAMES [READ]]
+ * usage: app_glsl DIR glsl|split|three|gs|binary|pipeline|ff|mixed [FRAMES [READ]]
  * Ends after FRAMES frames (0 or none: when DIR/quit exists, or after 60 s).
  * With READ = K it reads its window back from the X server after the swap
  * of frame K (XGetImage: what the window shows, inplace's image too; no GL
@@ -66,6 +67,15 @@ static const char* kVertexSplit =
     "uniform mat4 modelview;\n"
     "varying vec3 v_colour;\n"
     "void main() { v_colour = colour; gl_Position = projection * (modelview * vec4(position, 1.0)); }\n";
+static const char* kVertexThree =
+    "#version 120\n"
+    "attribute vec3 position;\n"
+    "attribute vec3 colour;\n"
+    "uniform mat4 projection;\n"
+    "uniform mat4 view;\n"
+    "uniform mat4 model;\n"
+    "varying vec3 v_colour;\n"
+    "void main() { v_colour = colour; gl_Position = projection * view * model * vec4(position, 1.0); }\n";
 static const char* kFragment =
     "#version 120\n"
     "varying vec3 v_colour;\n"
@@ -152,18 +162,25 @@ static void rotation(float* m, float degrees, float x, float y, float z) {
   m[15] = 1;
 }
 
-/* The frame's projection and model-view: the same as the fixed-function path's. */
-static void cubeMatrices(float* p, float* mv, int frame) {
-  float t[16], rx[16], ry[16];
-  const float aspect = (float)WIN_W / (float)WIN_H;
-  frustum(p, -aspect, aspect, -1, 1, 2, 20);
+/* The frame's view (the camera: back 5.5, tilted 25 degrees) and model
+ * (the cube's turn). */
+static void cubeViewModel(float* view, float* model, int frame) {
+  float t[16], rx[16];
   rotation(rx, 25, 1, 0, 0);
-  rotation(ry, 2.0f * (float)frame, 0, 1, 0);
+  rotation(model, 2.0f * (float)frame, 0, 1, 0);
   memset(t, 0, sizeof t);
   t[0] = t[5] = t[10] = t[15] = 1;
   t[14] = -5.5f;
-  mul(mv, t, rx);
-  mul(mv, mv, ry);
+  mul(view, t, rx);
+}
+
+/* The frame's projection and model-view: the same as the fixed-function path's. */
+static void cubeMatrices(float* p, float* mv, int frame) {
+  float view[16], model[16];
+  const float aspect = (float)WIN_W / (float)WIN_H;
+  frustum(p, -aspect, aspect, -1, 1, 2, 20);
+  cubeViewModel(view, model, frame);
+  mul(mv, view, model);
 }
 
 static GLuint compile(GLenum kind, const char* source) {
@@ -183,7 +200,10 @@ static GLuint compile(GLenum kind, const char* source) {
 
 static GLuint program(int geometry, int split) {
   GLuint p = glCreateProgram();
-  glAttachShader(p, compile(GL_VERTEX_SHADER, geometry ? kVertex150 : split ? kVertexSplit : kVertex));
+  glAttachShader(p, compile(GL_VERTEX_SHADER, geometry     ? kVertex150
+                                               : split == 2 ? kVertexThree
+                                               : split      ? kVertexSplit
+                                                            : kVertex));
   if (geometry) glAttachShader(p, compile(GL_GEOMETRY_SHADER, kGeometry));
   glAttachShader(p, compile(GL_FRAGMENT_SHADER, geometry ? kFragment150 : kFragment));
   glBindAttribLocation(p, 0, "position");
@@ -279,10 +299,17 @@ static GLuint cubeBuffer(void) {
   return b;
 }
 
-/* With split, p and mv go to their own uniforms, else their product to mvp. */
-static void drawGlsl(GLuint prog, GLuint buffer, const float* p, const float* mv, int split, int count) {
+/* With split, p and mv go to their own uniforms; with split 2, p and the
+ * frame's view and model; else their product to mvp. */
+static void drawGlsl(GLuint prog, GLuint buffer, const float* p, const float* mv, int split, int count, int frame) {
   glUseProgram(prog);
-  if (split) {
+  if (split == 2) {
+    float view[16], model[16];
+    cubeViewModel(view, model, frame);
+    glUniformMatrix4fv(glGetUniformLocation(prog, "projection"), 1, GL_FALSE, p);
+    glUniformMatrix4fv(glGetUniformLocation(prog, "view"), 1, GL_FALSE, view);
+    glUniformMatrix4fv(glGetUniformLocation(prog, "model"), 1, GL_FALSE, model);
+  } else if (split) {
     glUniformMatrix4fv(glGetUniformLocation(prog, "projection"), 1, GL_FALSE, p);
     glUniformMatrix4fv(glGetUniformLocation(prog, "modelview"), 1, GL_FALSE, mv);
   } else {
@@ -341,7 +368,7 @@ static Bool isMapNotify(Display* dpy, XEvent* ev, XPointer arg) {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    fprintf(stderr, "usage: app_glsl DIR glsl|split|gs|binary|pipeline|ff|mixed [FRAMES [READ]]\n");
+    fprintf(stderr, "usage: app_glsl DIR glsl|split|three|gs|binary|pipeline|ff|mixed [FRAMES [READ]]\n");
     return 2;
   }
   const char* dir = argv[1];
@@ -376,7 +403,8 @@ int main(int argc, char** argv) {
     fprintf(stderr, "app_glsl: cannot create or bind a GLX context\n");
     return 1;
   }
-  const int gs = !strcmp(mode, "gs"), split = !strcmp(mode, "split"), binary = !strcmp(mode, "binary");
+  const int gs = !strcmp(mode, "gs"), binary = !strcmp(mode, "binary");
+  const int split = !strcmp(mode, "split") ? 1 : !strcmp(mode, "three") ? 2 : 0;
   const int piped = !strcmp(mode, "pipeline");
   GLuint prog = program(gs, split);
   if (binary) prog = fromBinary(prog);
@@ -400,14 +428,14 @@ int main(int argc, char** argv) {
     if (use_glsl && piped) {
       drawPipeline(pipeline, vertex, buffer, p, mv);
     } else if (use_glsl) {
-      drawGlsl(prog, buffer, p, mv, split, 36);
+      drawGlsl(prog, buffer, p, mv, split, 36, frame);
     } else {
       drawFixed(frame);
       if (mixed) {
         /* A quad (the cube's first face, 6 vertices) scaled into the lower left. */
         const float small[16] = {0.15f, 0, 0, 0, 0, 0.15f, 0, 0, 0, 0, 0.15f, 0, -0.8f, -0.75f, 0, 1};
         const float identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-        drawGlsl(prog, buffer, identity, small, 0, 6);
+        drawGlsl(prog, buffer, identity, small, 0, 6, frame);
       }
     }
     glXSwapBuffers(dpy, win);

@@ -217,19 +217,20 @@ std::array<double, 4> transformed(const std::array<double, 16>& m, const std::ar
   return r;
 }
 
-// The mvp and the split modes, the mvp program through a geometry shader
-// (its output primitives captured) and loaded again from its binary: the
-// captured positions through the projection restyle found are the clip
-// positions the CPU computes; where the projection is a uniform (split),
-// they are the eye positions too.
+// The mvp, split and three modes (one MVP uniform; a projection and a
+// model-view; a projection, a view and a model), and the mvp program
+// through a geometry shader (its output primitives captured) and loaded
+// again from its binary: the captured positions through the projection
+// restyle found are the clip positions the CPU computes; where the
+// projection is a uniform (split, three), they are the eye positions too.
 TEST_F(GlslE2E, CapturedPositionsAreTheProgramsClipPositions) {
   static const float kCorners[8][3] = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1},
                                        {-1, -1, 1},  {1, -1, 1},  {1, 1, 1},  {-1, 1, 1}};
   static const int kFaces[6][4] = {{4, 5, 6, 7}, {1, 0, 3, 2}, {5, 1, 2, 6}, {0, 4, 7, 3}, {7, 6, 2, 3}, {0, 1, 5, 4}};
   static const int kTri[6] = {0, 1, 2, 0, 2, 3};
-  for (const char* mode : {"glsl", "split", "gs", "binary"}) {
+  for (const char* mode : {"glsl", "split", "three", "gs", "binary"}) {
     SCOPED_TRACE(mode);
-    const bool split = std::string(mode) == "split";
+    const bool split = std::string(mode) == "split" || std::string(mode) == "three";
     std::vector<scene::Stream> frames;
     const ProcResult r = capture(tmp_.file(std::string(mode) + ".rsf"), 2, app(mode, 40), frames);
     if (r.exit_code == 3) GTEST_SKIP() << "no program binary format: " << r.err;
