@@ -543,21 +543,8 @@ bool readElements(ContextState& cs, GLsizei count, GLenum type, const void* indi
   GLint ebo = 0;
   CALL(glGetIntegerv, (GL_ELEMENT_ARRAY_BUFFER_BINDING, &ebo));
   if (ebo) {
-    GLint64 buffer_size = 0;
-    GLint mapped = 0;
-    CALL(glGetBufferParameteri64v, (GL_ELEMENT_ARRAY_BUFFER, GL_BUFFER_SIZE, &buffer_size));
-    CALL(glGetBufferParameteriv, (GL_ELEMENT_ARRAY_BUFFER, GL_BUFFER_MAPPED, &mapped));
     const uintptr_t offset = reinterpret_cast<uintptr_t>(indices);
-    if (mapped || offset % size || offset + len > uint64_t(buffer_size)) return false;
-    if (!cs.es) {
-      CALL(glGetBufferSubData, (GL_ELEMENT_ARRAY_BUFFER, GLintptr(offset), GLsizeiptr(len), raw));
-    } else {
-      auto map = REAL(glMapBufferRange);
-      const void* p = map ? map(GL_ELEMENT_ARRAY_BUFFER, GLintptr(offset), GLsizeiptr(len), GL_MAP_READ_BIT) : nullptr;
-      if (!p) return false;
-      std::memcpy(raw, p, len);
-      CALL(glUnmapBuffer, (GL_ELEMENT_ARRAY_BUFFER));
-    }
+    if (offset % size || !readBuffer(cs, GLuint(ebo), GLint64(offset), len, raw)) return false;
   } else {
     if (!indices) return false;
     std::memcpy(raw, indices, len);

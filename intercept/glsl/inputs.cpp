@@ -77,6 +77,9 @@ size_t typeBytes(GLint type) {
   }
 }
 
+// The attribute sources readState read last, for contentHash (the same draw).
+thread_local std::vector<AttribSource> t_sources;
+
 AttribSource attribSource(const ContextState& cs, GLuint loc) {
   AttribSource a;
   GLint enabled = 0, bgra = 0;
@@ -132,8 +135,10 @@ uint64_t readState(const ContextState& cs, GLuint program, const Shadow& sh, std
   }
   uint64_t h = scene::hashBulk(words.data(), words.size() * 4, 0x556e69666f726dull);
   h = readBlocks(cs, program, sh, mat4s, h);
+  t_sources.clear();
   for (GLuint loc : sh.attributes) {
     const AttribSource a = attribSource(cs, loc);
+    t_sources.push_back(a);
     if (!a.enabled) {
       float current[4] = {0, 0, 0, 1};
       CALL(glGetVertexAttribfv, (loc, GL_CURRENT_VERTEX_ATTRIB, current));
@@ -190,13 +195,15 @@ void applyUniforms(const Shadow& sh, const std::vector<uint32_t>& words) {
 }
 
 uint64_t contentHash(const ContextState& cs, const Shadow& sh, uint32_t lo, uint32_t n, Instances in, bool& client) {
+  if (t_sources.size() != sh.attributes.size()) return 0;  // readState first
   const uint32_t instances = in.count;
   client = false;
   // The byte range each buffer is read over (the union of its attributes').
   std::map<GLint, std::pair<uint64_t, uint64_t>> ranges;
   uint64_t h = 0x436f6e74656e74ull;
-  for (GLuint loc : sh.attributes) {
-    const AttribSource a = attribSource(cs, loc);
+  for (size_t i = 0; i < sh.attributes.size(); ++i) {
+    const GLuint loc = sh.attributes[i];
+    const AttribSource& a = t_sources[i];
     if (!a.enabled) continue;
     const uint64_t first = a.divisor ? in.base : lo;
     const uint64_t count = a.divisor ? (uint64_t(std::max(instances, 1u)) - 1) / uint64_t(a.divisor) + 1 : n;

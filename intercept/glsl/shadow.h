@@ -148,6 +148,8 @@ uint64_t readState(const ContextState& cs, GLuint program, const Shadow& sh, std
 void applyUniforms(const Shadow& sh, const std::vector<uint32_t>& words);
 // The hash of the vertex data the draw reads (vertices lo .. lo + n - 1,
 // its instances): buffer ranges read back, client memory read in place.
+// Called after readState for the same draw (it takes the attribute state
+// readState read).
 // client: some attribute reads client memory.
 uint64_t contentHash(const ContextState& cs, const Shadow& sh, uint32_t lo, uint32_t n, Instances in, bool& client);
 // Reads size bytes at offset of a buffer object; false when it is mapped or too small.
