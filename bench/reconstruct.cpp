@@ -151,7 +151,7 @@ void makeSoup(uint64_t target, bool perturbed, bool normals, Soup& s) {
   const uint64_t corners = s.triangles * 3;
   Stream& st = s.stream;
   st.clear();
-  st.data.resize(corners * lay.stride);
+  st.data.resize(corners * lay.stride, 0.0f);
   st.indices.resize(corners);
   s.xyz.resize(corners * 3);
   const double extent = 2 * (kR + kr);

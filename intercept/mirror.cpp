@@ -941,7 +941,7 @@ float* Context::emitSpace(scene::Primitive prim, uint32_t attribs, uint32_t nver
     b.primitive = prim;
     b.attribs = attribs;
     b.data_offset = stream_.data.size();
-    b.index_offset = stream_.indices.size();
+    b.index_offset = stream_.indices.size() - (idx ? 0 : nidx);
     b.transform = transform_index_;
     b.state = state_index_;
     b.source = source;
@@ -951,8 +951,8 @@ float* Context::emitSpace(scene::Primitive prim, uint32_t attribs, uint32_t nver
   }
   const size_t at = stream_.data.size();
   stream_.data.resize(at + size_t(nverts) * stride);
-  const size_t first = stream_.indices.size();
-  stream_.indices.insert(stream_.indices.end(), idx, idx + nidx);
+  const size_t first = stream_.indices.size() - (idx ? 0 : nidx);
+  if (idx) stream_.indices.insert(stream_.indices.end(), idx, idx + nidx);
   if (base != 0) {
     uint32_t* out = stream_.indices.data() + first;
     for (uint32_t i = 0; i < nidx; ++i) out[i] += base;

@@ -252,7 +252,8 @@ class Context {
             uint32_t nidx, scene::Source source);
   // emit() without the vertices: returns where in the Stream its nverts
   // vertices (interleaved, layout of attribs) go, for the caller to write;
-  // nullptr when nothing is recorded.
+  // nullptr when nothing is recorded. idx nullptr: its nidx indices are
+  // already the last of the Stream's (the caller appended them).
   float* emitSpace(scene::Primitive prim, uint32_t attribs, uint32_t nverts, const uint32_t* idx, uint32_t nidx,
                    scene::Source source);
   scene::Source sourceOr(scene::Source s) const;

@@ -3,32 +3,34 @@
 #include <cstring>
 
 #include "intercept/assemble.h"
+#include "intercept/layer.h"
 #include "intercept/mirror.h"
 
 namespace restyle::intercept {
 
 namespace {
 
-// The draw's primitives as local vertex numbers (element - lo) into out;
-// false when an element lies outside lo .. lo + n - 1. Each run between
-// restarts decomposes on its own.
+// Appends the draw's primitives as local vertex numbers (element - lo) to
+// out; false (out as it was) when an element lies outside lo .. lo + n - 1.
+// Each run between restarts decomposes on its own.
 bool localElements(uint32_t mode, const uint32_t* elements, uint32_t count, uint32_t lo, uint32_t n, bool has_restart,
-                   uint32_t restart, std::vector<uint32_t>& out, std::vector<uint32_t>& run) {
+                   uint32_t restart, scene::UninitVector<uint32_t>& out, std::vector<uint32_t>& run) {
+  const size_t first = out.size();
   if (mode == kGlTriangles) {
-    // The common case, in one pass (out keeps its size from draw to draw:
-    // nothing to fill first); a restart (or a bad element) found takes the
-    // general way.
-    out.resize(count - count % 3);
+    // The common case, in one pass; a restart (or a bad element) found
+    // takes the general way.
+    out.resize(first + (count - count % 3));
+    uint32_t* to = out.data() + first;
     uint32_t bad = 0;
-    for (size_t i = 0; i < out.size(); ++i) {
+    for (size_t i = 0, k = out.size() - first; i < k; ++i) {
       const uint32_t v = elements[i] - lo;
       bad |= v >= n;
-      out[i] = v;
+      to[i] = v;
     }
-    for (uint32_t i = uint32_t(out.size()); i < count; ++i) bad |= elements[i] - lo >= n;
+    for (uint32_t i = count - count % 3; i < count; ++i) bad |= elements[i] - lo >= n;
     if (!bad) return true;
+    out.resize(first);
   }
-  out.clear();
   for (uint32_t i = 0; i < count; ++i)
     if ((!has_restart || elements[i] != restart) && elements[i] - lo >= n) return false;
   for (uint32_t start = 0; start < count;) {
@@ -62,9 +64,16 @@ bool Context::drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t cou
                            scene::EyeSpace eye_space, bool has_restart, uint32_t restart, scene::Source source,
                            bool later) {
   if (!isPrimitiveMode(mode) || nvertices == 0 || (attribs & ~scene::kAttribAllMask)) return false;
-  std::vector<uint32_t>& out = scratch_indices_;
-  if (!localElements(mode, elements, count, lo, nvertices, has_restart, restart, out, scratch_remap_) || out.empty())
+  // The local elements go straight to the end of the Stream's indices,
+  // where emitSpace takes them.
+  scene::UninitVector<uint32_t>& out = stream_.indices;
+  const size_t first = out.size();
+  if (!recording() ||
+      !localElements(mode, elements, count, lo, nvertices, has_restart, restart, out, scratch_remap_) ||
+      out.size() == first) {
+    out.resize(first);
     return false;
+  }
   scene::Transform t;
   for (int i = 0; i < 16; ++i) t.modelview[i] = (i % 5 == 0) ? 1.0f : 0.0f;
   t.projection = projection;
@@ -73,8 +82,9 @@ bool Context::drawCaptured(uint32_t mode, const uint32_t* elements, uint32_t cou
   captured_transform_ = &t;
   captured_eye_space_ = eye_space;
   captured_later_ = later;
-  float* at = emitSpace(primitiveOf(mode), attribs, nvertices, out.data(), uint32_t(out.size()), source);
+  float* at = emitSpace(primitiveOf(mode), attribs, nvertices, nullptr, uint32_t(out.size() - first), source);
   if (at) write(at);
+  else out.resize(first);
   captured_transform_ = nullptr;
   captured_later_ = false;
   captured_eye_space_ = scene::EyeSpace::FixedFunction;

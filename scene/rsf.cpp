@@ -37,8 +37,8 @@ void put(std::vector<uint8_t>& out, const T& v) {
   const auto* p = reinterpret_cast<const uint8_t*>(&v);
   out.insert(out.end(), p, p + sizeof v);
 }
-template <class T>
-void putArray(std::vector<uint8_t>& out, const std::vector<T>& v) {
+template <class T, class A>
+void putArray(std::vector<uint8_t>& out, const std::vector<T, A>& v) {
   const auto* p = reinterpret_cast<const uint8_t*>(v.data());
   out.insert(out.end(), p, p + v.size() * sizeof(T));
 }
@@ -56,8 +56,8 @@ class Reader {
     return true;
   }
   // Reads count elements of T into v, refusing counts the remaining bytes cannot hold.
-  template <class T>
-  bool getArray(std::vector<T>& v, uint64_t count) {
+  template <class T, class A>
+  bool getArray(std::vector<T, A>& v, uint64_t count) {
     if (count > left() / sizeof(T)) return false;
     v.resize(count);
     if (count) std::memcpy(v.data(), p_ + at_, count * sizeof(T));

@@ -11,7 +11,10 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <new>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace restyle::scene {
@@ -190,6 +193,30 @@ struct Uncaptured {
   bool operator==(const Uncaptured&) const = default;
 };
 
+// An allocator whose value-initialisation leaves trivial elements
+// uninitialised: resize() on a vector with it grows without writing,
+// for arrays that are filled right after (megabytes a frame).
+template <typename T>
+struct UninitAllocator : std::allocator<T> {
+  template <typename U>
+  struct rebind {
+    using other = UninitAllocator<U>;
+  };
+  UninitAllocator() = default;
+  template <typename U>
+  UninitAllocator(const UninitAllocator<U>&) noexcept {}
+  template <typename U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+template <typename T>
+using UninitVector = std::vector<T, UninitAllocator<T>>;
+
 struct Stream {
   uint64_t frame = 0;    // the frame's number in its process, from 0
   uint32_t context = 0;  // which GL context drew it, numbered from 1 in creation order
@@ -210,8 +237,9 @@ struct Stream {
   std::vector<Batch> batches;
   std::vector<Transform> transforms;
   std::vector<RenderState> states;
-  std::vector<float> data;
-  std::vector<uint32_t> indices;
+  // Grown without zero-filling: whoever grows them writes what they hold.
+  UninitVector<float> data;
+  UninitVector<uint32_t> indices;
 
   // Empties the stream, keeping the capacity of its arrays for the next frame.
   void clear();

@@ -55,7 +55,7 @@ bool invert(const Mat4& m, D4& out) {
 }
 
 // m * v for column-major m.
-std::array<double, 4> apply(const D4& m, const float* v) {
+std::array<double, 4> times(const D4& m, const float* v) {
   std::array<double, 4> r{};
   for (int row = 0; row < 4; ++row)
     r[row] = m[row] * v[0] + m[4 + row] * v[1] + m[8 + row] * v[2] + m[12 + row] * v[3];
@@ -85,7 +85,7 @@ bool explains(const Mat4& p, const float* clip, uint32_t n, uint32_t stride) {
     const float* c = clip + size_t(i) * stride;
     const double scale = std::max({std::fabs(c[0]), std::fabs(c[1]), std::fabs(c[2]), std::fabs(c[3])});
     if (!std::isfinite(scale) || scale == 0) continue;
-    const auto e = apply(inv, c);
+    const auto e = times(inv, c);
     if (!(std::fabs(e[3] - 1.0) <= 1e-3)) return false;
     ++checked;
   }

@@ -380,17 +380,19 @@ bool capture(Context* c, ContextState& cs, const Shadow& sh, uint32_t mode, cons
   const uint64_t draw[4] = {uint64_t(mode) << 32 | instances, uint64_t(lo) << 32 | n,
                             uint64_t(uint32_t(vp[2])) << 32 | uint32_t(vp[3]), in.base};
   state = scene::hashBulk(draw, sizeof draw, state);
-  state = scene::hashBulk(elements.data(), elements.size() * sizeof(uint32_t), state);
   auto [at, fresh] = cs.kept.try_emplace(identity);
   Kept& k = at->second;
   const uint32_t attribs = sh.colour ? uint32_t(scene::kAttribColor) : 0u;
   const uint32_t out_stride = scene::layoutOf(attribs).stride;
-  // The vertex data is hashed where it can tell: when nothing else changed,
-  // and once for the object's id.
+  // The elements and the vertex data are hashed where they can tell: when
+  // nothing else changed, and once for the object's id (a moving draw
+  // costs no pass over them).
   const bool still = !fresh && sh.keepable && k.state == state;
   uint64_t content = 0;
   bool client = k.client;
-  if (still || fresh) content = contentHash(cs, sh, lo, uint32_t(n), in, client);
+  if (still || fresh)
+    content = scene::hashBulk(elements.data(), elements.size() * sizeof(uint32_t),
+                              contentHash(cs, sh, lo, uint32_t(n), in, client));
   if (fresh) k.id_version = uint32_t(content ^ (content >> 32));
   const scene::Source source{client ? scene::SourceKind::ClientArray : scene::SourceKind::BufferObject,
                              uint32_t(identity ^ (identity >> 32)), k.id_version};
@@ -471,7 +473,8 @@ bool widen(const T* in, size_t n, int64_t base, bool restart, uint32_t restart_i
     }
     if (int64_t(mn) + base < 0 || int64_t(mx) + base >= int64_t(UINT32_MAX)) return false;
     const uint32_t b = uint32_t(base);
-    for (size_t i = 0; i < n; ++i) out[i] = uint32_t(in[i]) + b;
+    if (b != 0 || static_cast<const void*>(in) != out)
+      for (size_t i = 0; i < n; ++i) out[i] = uint32_t(in[i]) + b;
     lo = mn + b;
     hi = mx + b;
     return true;

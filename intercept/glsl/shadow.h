@@ -68,8 +68,8 @@ struct Shadow {
 
 // A captured draw kept for the frames after (while it stays unchanged).
 struct Kept {
-  uint64_t state = 0;            // the hash of the draw's uniforms, blocks, attribute state and elements
-  uint64_t content = 0;          // the hash of its vertex data, valid with content_valid
+  uint64_t state = 0;            // the hash of the draw's uniforms, blocks, attribute state, range and viewport
+  uint64_t content = 0;          // the hash of its elements and vertex data, valid with content_valid
   bool content_valid = false;    // content was hashed when `vertices` were captured
   uint32_t id_version = 0;       // the content hash when the draw was first seen (its object's id)
   std::vector<float> vertices;   // as recorded (eye space), when kept

@@ -160,8 +160,8 @@ Stream streamFrom(const uint8_t* data, size_t size) {
   for (float& f : s.data) f = in.get<float>();
   for (uint32_t& i : s.indices) i = in.get<uint32_t>();
   if (big) {
-    s.data.resize(kBigFloats);
-    std::vector<uint32_t> pattern = s.indices;
+    s.data.resize(kBigFloats, 0.0f);
+    std::vector<uint32_t> pattern(s.indices.begin(), s.indices.end());
     if (pattern.empty()) pattern.push_back(0);
     s.indices.resize(kBigIndices);
     for (uint32_t k = 0; k < kBigIndices; ++k) s.indices[k] = pattern[k % pattern.size()] % kBigVertices;

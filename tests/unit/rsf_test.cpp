@@ -332,7 +332,7 @@ void expectSameStream(const Stream& want, const Stream& got) {
     EXPECT_TRUE(got.states[i] == want.states[i]) << "state " << i;
     EXPECT_EQ(std::memcmp(&got.states[i], &want.states[i], sizeof(RenderState)), 0) << "state " << i;
   }
-  expectSameBits(want.data, got.data);
+  expectSameBits({want.data.begin(), want.data.end()}, {got.data.begin(), got.data.end()});
   EXPECT_EQ(got.indices, want.indices);
 }
 

@@ -412,7 +412,7 @@ struct SharedRanges {
     std::mt19937 rng(seed);
     s.transforms.resize(1);
     s.states.resize(1);
-    s.data.resize(4 * (kMaxIndex + 1));
+    s.data.resize(4 * (kMaxIndex + 1), 0.0f);
     s.indices.resize(kIndices);
     for (uint32_t& i : s.indices) i = rng() % kMaxIndex;
     const uint32_t top = *std::max_element(s.indices.begin(), s.indices.end());
@@ -475,7 +475,7 @@ TEST(Validate, ManyBatchesOverOneLargeRange) {
   Stream s;
   s.transforms.resize(1);
   s.states.resize(1);
-  s.data.resize(4 * 5);
+  s.data.resize(4 * 5, 0.0f);
   s.indices.resize(300000);
   for (size_t i = 0; i < s.indices.size(); ++i) s.indices[i] = uint32_t(i % 5);
   s.batches.assign(3000, SharedRanges::points(0, 300000, 5));
