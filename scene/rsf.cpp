@@ -1,5 +1,7 @@
 #include "scene/rsf.h"
 
+#include "scene/rsf_io.h"
+
 #include <unistd.h>
 
 #include <array>
@@ -13,8 +15,9 @@ namespace {
 
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the .rsf writer assumes a little-endian host");
 static_assert(std::is_trivially_copyable_v<Transform> && sizeof(Transform) == 152, "Transform layout is part of the file format");
-static_assert(std::is_trivially_copyable_v<RenderState> && sizeof(RenderState) == 1084,
+static_assert(std::is_trivially_copyable_v<RenderState> && sizeof(RenderState) == 1140,
               "RenderState layout is part of the file format: bump kRsfVersion when it changes");
+static_assert(kRenderStateSizeV3 <= sizeof(RenderState), "version 4 states extend version 3's at their end");
 
 constexpr char kMagic[8] = {'R', 'E', 'S', 'T', 'Y', 'L', 'E', '\x1a'};
 constexpr uint32_t kFrameTag = 0x4D415246;  // "FRAM"
@@ -26,51 +29,17 @@ constexpr size_t kBatchSize = 52;          // as serializeStream writes a Batch
 static_assert(kFrameHeaderSizeV1 == 4 + 8 + 4 + 4 + 5 * 8);
 static_assert(kFrameHeaderSizeV2 == kFrameHeaderSizeV1 + 4 * 4 + 4);
 static_assert(kFrameHeaderSize == kFrameHeaderSizeV2 + kNotCapturedCount * 4 + 8);
-static_assert(kRsfOldestVersion == 1 && kRsfVersion == 3, "parseFrame and serializeStream know versions 1 to 3");
+static_assert(kRsfOldestVersion == 1 && kRsfVersion == 4, "parseFrame and serializeStream know versions 1 to 4");
 static_assert(kBatchSize == 1 + 1 + 6 + 3 * 4 + 2 * 8 + 4 * 4);
+using rsf::put;
+using rsf::putArray;
+using rsf::Reader;
+
 size_t frameHeaderSize(uint32_t version) {
   return version >= 3 ? kFrameHeaderSize : version == 2 ? kFrameHeaderSizeV2 : kFrameHeaderSizeV1;
 }
 
-template <class T>
-void put(std::vector<uint8_t>& out, const T& v) {
-  const auto* p = reinterpret_cast<const uint8_t*>(&v);
-  out.insert(out.end(), p, p + sizeof v);
-}
-template <class T, class A>
-void putArray(std::vector<uint8_t>& out, const std::vector<T, A>& v) {
-  const auto* p = reinterpret_cast<const uint8_t*>(v.data());
-  out.insert(out.end(), p, p + v.size() * sizeof(T));
-}
-
-class Reader {
- public:
-  Reader(const uint8_t* p, size_t n) : p_(p), n_(n) {}
-  size_t left() const { return n_ - at_; }
-  size_t at() const { return at_; }
-  template <class T>
-  bool get(T& v) {
-    if (left() < sizeof v) return false;
-    std::memcpy(&v, p_ + at_, sizeof v);
-    at_ += sizeof v;
-    return true;
-  }
-  // Reads count elements of T into v, refusing counts the remaining bytes cannot hold.
-  template <class T, class A>
-  bool getArray(std::vector<T, A>& v, uint64_t count) {
-    if (count > left() / sizeof(T)) return false;
-    v.resize(count);
-    if (count) std::memcpy(v.data(), p_ + at_, count * sizeof(T));
-    at_ += count * sizeof(T);
-    return true;
-  }
-
- private:
-  const uint8_t* p_;
-  size_t n_, at_ = 0;
-};
-
-bool parseFrame(Reader& r, uint32_t version, Stream& s, std::string& why) {
+bool parseFrame(Reader& r, uint32_t version, Stream& s, rsf::TexelTable& texels, std::string& why) {
   uint32_t tag = 0, context = 0, end = 0, cleared = 0;
   uint64_t frame = 0, nb = 0, nt = 0, ns = 0, nf = 0, ni = 0;
   std::array<float, 4> clear_color{0, 0, 0, 0};
@@ -108,9 +77,13 @@ bool parseFrame(Reader& r, uint32_t version, Stream& s, std::string& why) {
     b.eye_space = version >= 3 ? EyeSpace(pad[0]) : EyeSpace::FixedFunction;
   }
   if (!r.getArray(s.transforms, nt)) { why = "transform count larger than the file"; return false; }
-  if (!r.getArray(s.states, ns)) { why = "state count larger than the file"; return false; }
+  if (!(version >= 4 ? r.getArray(s.states, ns) : r.getPrefixes(s.states, ns, kRenderStateSizeV3))) {
+    why = "state count larger than the file";
+    return false;
+  }
   if (!r.getArray(s.data, nf)) { why = "vertex data larger than the file"; return false; }
   if (!r.getArray(s.indices, ni)) { why = "index count larger than the file"; return false; }
+  if (version >= 4 && !rsf::getTextures(r, s, texels, why)) return false;
   why = validate(s);
   return why.empty();
 }
@@ -118,6 +91,11 @@ bool parseFrame(Reader& r, uint32_t version, Stream& s, std::string& why) {
 }  // namespace
 
 void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t version) {
+  serializeStream(s, out, version, nullptr);
+}
+
+void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t version,
+                     std::unordered_set<uint64_t>* texels_written) {
   put(out, kFrameTag);
   put(out, uint64_t(s.frame));
   put(out, uint32_t(s.context));
@@ -146,9 +124,17 @@ void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t versio
     put(out, b.source.id); put(out, b.source.version);
   }
   putArray(out, s.transforms);
-  putArray(out, s.states);
+  if (version >= 4) {
+    putArray(out, s.states);
+  } else {
+    for (const RenderState& st : s.states) {
+      const auto* p = reinterpret_cast<const uint8_t*>(&st);
+      out.insert(out.end(), p, p + kRenderStateSizeV3);
+    }
+  }
   putArray(out, s.data);
   putArray(out, s.indices);
+  if (version >= 4) rsf::putTextures(s, out, texels_written);
 }
 
 bool parseCapture(const uint8_t* data, size_t size, std::vector<Stream>& frames, std::string& error) {
@@ -174,10 +160,11 @@ bool parseCapture(const uint8_t* data, size_t size, std::vector<Stream>& frames,
     return false;
   }
   frames.resize(count);
+  rsf::TexelTable texels;
   for (uint32_t i = 0; i < count; ++i) {
     std::string why;
     const size_t at = r.at();
-    if (!parseFrame(r, version, frames[i], why)) {
+    if (!parseFrame(r, version, frames[i], texels, why)) {
       error = "frame " + std::to_string(i) + " (byte " + std::to_string(at) + "): " + why;
       frames.clear();
       return false;
@@ -216,6 +203,7 @@ bool CaptureWriter::open(const std::string& path, std::string& error) {
   file_ = std::fopen(tmp_.c_str(), "wb");
   if (!file_) { error = tmp_ + ": " + std::strerror(errno); return false; }
   frames_ = 0;
+  texels_written_.clear();
   buffer_.assign(kMagic, kMagic + sizeof kMagic);
   put(buffer_, kRsfVersion);
   put(buffer_, uint32_t(0));  // frame count, filled in by finish()
@@ -230,7 +218,7 @@ bool CaptureWriter::open(const std::string& path, std::string& error) {
 bool CaptureWriter::append(const Stream& s, std::string& error) {
   if (!file_) { error = "capture not open"; return false; }
   buffer_.clear();
-  serializeStream(s, buffer_);
+  serializeStream(s, buffer_, kRsfVersion, &texels_written_);
   if (std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size()) {
     error = tmp_ + ": write error (disk full?)";
     abandon();

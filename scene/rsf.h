@@ -8,11 +8,15 @@
 // u64 vertex count), five u64 counts (batches, transforms, states, floats,
 // indices) and the arrays; a batch's eye space is the first byte of its
 // padding from version 3. A version 1 frame header is 60 bytes, a version 2
-// one 80, a version 3 one 108.
+// one 80, a version 3 one 108. From version 4 a state is the whole
+// RenderState (texture environment, alpha test; 1084 bytes before) and the
+// frame's textures follow its indices (scene/rsf_io.h), each version's
+// texels once per file.
 //
-// The writer writes version 3. The loader reads versions 1 to 3; a version 1
+// The writer writes version 4. The loader reads versions 1 to 4; a version 1
 // frame loads with clear_color zero and cleared false, a version 1 or 2 one
-// with no draws not captured. Every count and offset
+// with no draws not captured, a version 1 to 3 one with no textures and
+// GL's default texture environment and alpha test. Every count and offset
 // is checked on load against the bytes that remain and against the stream's
 // own arrays (scene::validate), so a damaged or truncated file is refused
 // with a reason and never read out of bounds.
@@ -21,6 +25,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "scene/stream.h"
@@ -29,13 +34,17 @@ namespace restyle::scene {
 
 // The version the writer writes; the loader also reads the older ones, from
 // kRsfOldestVersion.
-constexpr uint32_t kRsfVersion = 3;
+constexpr uint32_t kRsfVersion = 4;
 constexpr uint32_t kRsfOldestVersion = 1;
 
 // Appends the serialized form of one stream to out, in the frame layout of
 // the given version (kRsfOldestVersion..kRsfVersion; version 1 leaves out the
 // clear colour, 1 and 2 the draws not captured). Only tests and the fuzzer write old versions.
 void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t version = kRsfVersion);
+// The same, leaving out the texels of texture versions in texels_written
+// (an earlier frame of the same file holds them) and adding the others.
+void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t version,
+                     std::unordered_set<uint64_t>* texels_written);
 
 // Parses a whole capture held in memory. On success fills frames and returns
 // true; on failure returns false with a one-line reason in error and leaves
@@ -68,6 +77,7 @@ class CaptureWriter {
   std::FILE* file_ = nullptr;
   uint32_t frames_ = 0;
   std::vector<uint8_t> buffer_;
+  std::unordered_set<uint64_t> texels_written_;  // texture versions whose texels the file holds
 };
 
 // Convenience: writes all frames with a CaptureWriter.

@@ -33,7 +33,10 @@ void Stream::clear() {
   states.clear();
   data.clear();
   indices.clear();
+  textures.clear();
 }
+
+uint32_t stateTexture(const RenderState& r) { return (r.texture_enables[0] & 2u) ? r.texture_2d[0] : 0u; }
 
 size_t Stream::vertexCount() const {
   size_t n = 0;
@@ -208,6 +211,24 @@ StreamStats statsOf(const Stream& s) {
   return st;
 }
 
+namespace {
+
+// Each texture once, with texels for its size (at most 16384 texels a side).
+std::string validateTextures(const Stream& s) {
+  for (size_t i = 0; i < s.textures.size(); ++i) {
+    const ProgramTexture& t = s.textures[i];
+    const std::string at = "texture " + std::to_string(i) + ": ";
+    if (t.name == 0) return at + "texture name 0";
+    for (size_t j = 0; j < i; ++j)
+      if (s.textures[j].name == t.name) return at + "texture " + std::to_string(t.name) + " listed twice";
+    if (t.width == 0 || t.height == 0 || t.width > 16384 || t.height > 16384) return at + "bad size";
+    if (!t.rgba || t.rgba->size() != size_t(t.width) * t.height * 4) return at + "texel data does not match its size";
+  }
+  return {};
+}
+
+}  // namespace
+
 std::string validate(const Stream& s) {
   static constexpr uint32_t kPerPrim[kPrimitiveCount] = {1, 2, 3};
   if (uint32_t(s.end) >= kFrameEndCount) return "bad frame end reason " + std::to_string(uint32_t(s.end));
@@ -245,7 +266,7 @@ std::string validate(const Stream& s) {
     for (uint32_t k = 0; k < b.index_count; ++k)
       if (idx[k] >= b.vertex_count) return at + "index " + std::to_string(idx[k]) + " past the batch's vertices";
   }
-  return {};
+  return validateTextures(s);
 }
 
 }  // namespace restyle::scene

@@ -133,8 +133,40 @@ struct RenderState {
   // and the texture bound to GL_TEXTURE_2D.
   std::array<uint32_t, kMaxTexUnits> texture_enables{};
   std::array<uint32_t, kMaxTexUnits> texture_2d{};
+  // From rsf version 4 (older files load these as GL's defaults).
+  std::array<uint32_t, kMaxTexUnits> texture_env_mode{0x2100, 0x2100, 0x2100, 0x2100,
+                                                      0x2100, 0x2100, 0x2100, 0x2100};  // GL_MODULATE
+  std::array<float, 4> texture_env_color{0, 0, 0, 0};  // unit 0's GL_TEXTURE_ENV_COLOR (for GL_BLEND)
+  uint32_t alpha_func = 0x0207;                         // GL_ALWAYS
+  float alpha_ref = 0;
   bool operator==(const RenderState&) const = default;
 };
+// The bytes of a RenderState in rsf files before version 4.
+constexpr size_t kRenderStateSizeV3 = 1084;
+
+// A texture a frame's batches sample (bound to GL_TEXTURE_2D on an enabled
+// unit), as the program's GL holds it at the frame's end: level 0 read back
+// as RGBA8 (GL converts from whatever the program uploaded), its base
+// internal format (texture environments depend on it) and sampling
+// parameters. `version` is unique to one content of one texture within a
+// process (and within a capture file): equal versions, equal texels.
+struct ProgramTexture {
+  uint32_t name = 0;                  // the GL texture name
+  uint64_t version = 0;
+  uint32_t base_format = 0x1908;      // GL_RGBA, GL_RGB, GL_ALPHA, GL_LUMINANCE, GL_LUMINANCE_ALPHA, GL_INTENSITY, GL_RED, GL_RG
+  uint32_t width = 0, height = 0;
+  uint32_t min_filter = 0x2702, mag_filter = 0x2601;  // GL_NEAREST_MIPMAP_LINEAR, GL_LINEAR
+  uint32_t wrap_s = 0x2901, wrap_t = 0x2901;          // GL_REPEAT
+  std::shared_ptr<const std::vector<uint8_t>> rgba;   // width * height * 4 bytes, rows bottom first (GL's order)
+  bool operator==(const ProgramTexture& o) const {
+    return name == o.name && version == o.version && base_format == o.base_format && width == o.width &&
+           height == o.height && min_filter == o.min_filter && mag_filter == o.mag_filter && wrap_s == o.wrap_s &&
+           wrap_t == o.wrap_t && (rgba == o.rgba || (rgba && o.rgba && *rgba == *o.rgba));
+  }
+};
+// The texture a state samples on unit 0 (GL_TEXTURE_2D enabled, a texture
+// bound), or 0.
+uint32_t stateTexture(const RenderState& r);
 
 // How a batch's eye space was found: the fixed-function matrices, or for a
 // draw captured after its vertex shader (intercept/glsl/) the projection
@@ -240,6 +272,8 @@ struct Stream {
   // Grown without zero-filling: whoever grows them writes what they hold.
   UninitVector<float> data;
   UninitVector<uint32_t> indices;
+  // The textures the states sample (stateTexture), one per name.
+  std::vector<ProgramTexture> textures;
 
   // Empties the stream, keeping the capacity of its arrays for the next frame.
   void clear();

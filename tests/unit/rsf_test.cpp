@@ -62,12 +62,13 @@ constexpr size_t kFEnd = 16, kFClearColor = 20, kFCleared = 36;
 constexpr size_t kFNotCaptured = 40;  // 5 u32 draws by reason, u64 vertices
 constexpr size_t kFCounts = 68, kFCountsV2 = 40, kFCountsV1 = 20;  // batches, transforms, states, floats, indices (u64 each)
 
-static_assert(kRsfVersion == 3, "these tests describe version 3 as the one written");
+static_assert(kRsfVersion == 4, "these tests describe version 4 as the one written");
 
+// A frame without textures (version 4 adds their count, 8 bytes).
 size_t frameBytes(const Stream& s, uint32_t version = kRsfVersion) {
   return (version >= 3 ? kFrameHeader : version == 2 ? kFrameHeaderV2 : kFrameHeaderV1) + kBatchBytes * s.batches.size() +
-         kTransformBytes * s.transforms.size() + kStateBytes * s.states.size() + 4 * s.data.size() +
-         4 * s.indices.size();
+         kTransformBytes * s.transforms.size() + (version >= 4 ? kStateBytes : kRenderStateSizeV3) * s.states.size() +
+         4 * s.data.size() + 4 * s.indices.size() + (version >= 4 ? 8 : 0);
 }
 
 // ---------------------------------------------------------------------------
@@ -233,9 +234,9 @@ std::vector<uint8_t> asVersion1(const std::vector<uint8_t>& v2, const std::vecto
   for (const Stream& s : frames) {
     const size_t start = out.size();
     out.insert(out.end(), v2.begin() + at, v2.begin() + at + kFClearColor);
-    out.insert(out.end(), v2.begin() + at + kFCounts, v2.begin() + at + frameBytes(s));
+    out.insert(out.end(), v2.begin() + at + kFCounts, v2.begin() + at + frameBytes(s, 3));
     for (size_t b = 0; b < s.batches.size(); ++b) out[start + kFrameHeaderV1 + b * kBatchBytes + 2] = 0;  // eye space
-    at += frameBytes(s);
+    at += frameBytes(s, 3);
   }
   EXPECT_EQ(at, v2.size());
   return out;
@@ -251,9 +252,9 @@ std::vector<uint8_t> asVersion2(const std::vector<uint8_t>& v3, const std::vecto
   for (const Stream& s : frames) {
     const size_t start = out.size();
     out.insert(out.end(), v3.begin() + at, v3.begin() + at + kFNotCaptured);
-    out.insert(out.end(), v3.begin() + at + kFCounts, v3.begin() + at + frameBytes(s));
+    out.insert(out.end(), v3.begin() + at + kFCounts, v3.begin() + at + frameBytes(s, 3));
     for (size_t b = 0; b < s.batches.size(); ++b) out[start + kFrameHeaderV2 + b * kBatchBytes + 2] = 0;  // eye space
-    at += frameBytes(s);
+    at += frameBytes(s, 3);
   }
   EXPECT_EQ(at, v3.size());
   return out;
@@ -334,6 +335,8 @@ void expectSameStream(const Stream& want, const Stream& got) {
   }
   expectSameBits({want.data.begin(), want.data.end()}, {got.data.begin(), got.data.end()});
   EXPECT_EQ(got.indices, want.indices);
+  ASSERT_EQ(got.textures.size(), want.textures.size());
+  for (size_t i = 0; i < want.textures.size(); ++i) EXPECT_TRUE(got.textures[i] == want.textures[i]) << "texture " << i;
 }
 
 // ---------------------------------------------------------------------------
@@ -573,9 +576,9 @@ TEST(RsfRefuse, BadMagic) {
 
 TEST(RsfRefuse, WrongVersion) {
   std::vector<uint8_t> bytes = captureBytes(sampleFrames());
-  for (uint32_t v : {0u, 4u, 0x01000000u, 0xffffffffu}) {
+  for (uint32_t v : {0u, 5u, 0x01000000u, 0xffffffffu}) {
     poke(bytes, 8, v);
-    EXPECT_EQ(refusal(bytes), "unsupported capture version " + std::to_string(v) + " (this restyle reads 1 to 3)");
+    EXPECT_EQ(refusal(bytes), "unsupported capture version " + std::to_string(v) + " (this restyle reads 1 to 4)");
   }
 }
 
@@ -795,7 +798,7 @@ TEST(RsfRefuse, BadClearColorOrFlag) {
 
 TEST(RsfVersion2, LoadsWithNoDrawsNotCaptured) {
   const std::vector<Stream> frames = sampleFrames();
-  const std::vector<uint8_t> v2 = asVersion2(captureBytes(frames), frames);
+  const std::vector<uint8_t> v2 = asVersion2(captureBytes(frames, 3), frames);
   ASSERT_EQ(v2.size(), kFileHeader + frameBytes(frames[0], 2) + frameBytes(frames[1], 2));
   EXPECT_EQ(peek<uint64_t>(v2, kFrame0 + kFCountsV2), 3u);  // batches right after the cleared flag
   std::vector<Stream> got;
@@ -823,7 +826,7 @@ TEST(RsfVersion2, LoadsWithNoDrawsNotCaptured) {
 
 TEST(RsfVersion1, LoadsWithNoClearColor) {
   const std::vector<Stream> frames = sampleFrames();
-  const std::vector<uint8_t> v1 = asVersion1(captureBytes(frames), frames);
+  const std::vector<uint8_t> v1 = asVersion1(captureBytes(frames, 3), frames);
   ASSERT_EQ(v1.size(), kFileHeader + frameBytes(frames[0], 1) + frameBytes(frames[1], 1));
   EXPECT_EQ(peek<uint32_t>(v1, 8), 1u);
   EXPECT_EQ(peek<uint64_t>(v1, kFrame0 + kFCountsV1), 3u);  // batches right after the end reason
@@ -848,7 +851,7 @@ TEST(RsfVersion1, LoadsWithNoClearColor) {
 
 TEST_F(RsfFile, Version1FileLoadsFromDisk) {
   const std::vector<Stream> frames = sampleFrames();
-  writeAll(path("old.rsf"), asVersion1(captureBytes(frames), frames));
+  writeAll(path("old.rsf"), asVersion1(captureBytes(frames, 3), frames));
   std::vector<Stream> loaded;
   std::string error;
   ASSERT_TRUE(loadCapture(path("old.rsf"), loaded, error)) << error;
@@ -867,7 +870,7 @@ TEST_F(RsfFile, Version1FileLoadsFromDisk) {
 
 TEST(RsfVersion1, EveryTruncationRefused) {
   const std::vector<Stream> frames = sampleFrames();
-  const std::vector<uint8_t> v1 = asVersion1(captureBytes(frames), frames);
+  const std::vector<uint8_t> v1 = asVersion1(captureBytes(frames, 3), frames);
   for (size_t n = 0; n < v1.size(); ++n) {
     SCOPED_TRACE("prefix of " + std::to_string(n) + " bytes");
     refusal(std::vector<uint8_t>(v1.begin(), v1.begin() + n));
@@ -877,7 +880,7 @@ TEST(RsfVersion1, EveryTruncationRefused) {
 
 TEST(RsfVersion1, CountsCheckedAtTheirVersion1Offsets) {
   const Stream e = emptyStream();
-  const std::vector<uint8_t> v1 = asVersion1(captureBytes({e}), {e});
+  const std::vector<uint8_t> v1 = asVersion1(captureBytes({e}, 3), {e});
   ASSERT_EQ(v1.size(), kFileHeader + kFrameHeaderV1);
   auto withCount = [&](size_t field, uint64_t count) {
     std::vector<uint8_t> b = v1;
@@ -900,7 +903,7 @@ TEST(RsfVersion1, FrameCountCheckedAgainstVersion1Headers) {
   // Four empty frames take 4 x 60 bytes in version 1: loadable there, while
   // the same bytes labelled version 2 cannot hold four 80-byte headers.
   const std::vector<Stream> frames(4, emptyStream());
-  const std::vector<uint8_t> v1 = asVersion1(captureBytes(frames), frames);
+  const std::vector<uint8_t> v1 = asVersion1(captureBytes(frames, 3), frames);
   ASSERT_EQ(v1.size(), kFileHeader + 4 * kFrameHeaderV1);
   std::vector<Stream> got;
   std::string error;
@@ -1017,6 +1020,102 @@ TEST_F(RsfFile, FailedRenameLeavesNoTemporary) {
   EXPECT_NE(error.find(p), std::string::npos) << error;
   EXPECT_FALSE(w.isOpen());
   EXPECT_EQ(entries(), std::vector<std::string>{"busy.rsf"});
+}
+
+// ---------------------------------------------------------------------------
+// Version 4: the texture environment and alpha test in the states, and the
+// frame's textures, each version's texels once per file.
+
+ProgramTexture checker(uint32_t name, uint64_t version, uint32_t w, uint32_t h) {
+  ProgramTexture t;
+  t.name = name;
+  t.version = version;
+  t.width = w;
+  t.height = h;
+  t.base_format = 0x1907;  // GL_RGB
+  t.min_filter = 0x2600;   // GL_NEAREST
+  t.wrap_s = 0x812F;       // GL_CLAMP_TO_EDGE
+  auto rgba = std::make_shared<std::vector<uint8_t>>(size_t(w) * h * 4);
+  for (size_t i = 0; i < rgba->size(); ++i) (*rgba)[i] = uint8_t(i * 7 + version);
+  t.rgba = rgba;
+  return t;
+}
+
+TEST(RsfVersion4, TexturesAndFragmentStateRoundTrip) {
+  Stream a = sampleStream(), b = sampleStream();
+  a.states[0].texture_env_mode[0] = 0x1E01;  // GL_REPLACE
+  a.states[0].alpha_func = 0x0204;           // GL_GREATER
+  a.states[0].alpha_ref = 0.5f;
+  a.states[0].texture_env_color = {0.25f, 0.5f, 0.75f, 1.0f};
+  a.textures = {checker(3, 10, 4, 2), checker(5, 11, 1, 1)};
+  b.textures = {checker(3, 10, 4, 2), checker(5, 12, 2, 2)};  // texture 3 unchanged, 5 re-specified
+  ASSERT_EQ(validate(a), "");
+  ASSERT_EQ(validate(b), "");
+  std::vector<uint8_t> out;
+  std::unordered_set<uint64_t> written;
+  serializeStream(a, out, kRsfVersion, &written);
+  const size_t first = out.size();
+  serializeStream(b, out, kRsfVersion, &written);
+  // The second frame holds the texels of version 12 only.
+  EXPECT_EQ(out.size() - first, frameBytes(b) + 2 * (4 + 8 + 7 * 4 + 1) + 2 * 2 * 4);
+  std::vector<uint8_t> file(kFileHeader);
+  std::memcpy(file.data(), "RESTYLE\x1a", 8);
+  const uint32_t version = kRsfVersion, n = 2;
+  std::memcpy(file.data() + 8, &version, 4);
+  std::memcpy(file.data() + 12, &n, 4);
+  file.insert(file.end(), out.begin(), out.end());
+  std::vector<Stream> got;
+  std::string error;
+  ASSERT_TRUE(parseCapture(file.data(), file.size(), got, error)) << error;
+  ASSERT_EQ(got.size(), 2u);
+  expectSameStream(a, got[0]);
+  expectSameStream(b, got[1]);
+  EXPECT_EQ(got[1].textures[0].rgba, got[0].textures[0].rgba);  // shared, not copied
+  // The second frame alone refers to texels no frame before it holds.
+  std::vector<uint8_t> alone(file.begin(), file.begin() + kFileHeader);
+  const uint32_t one = 1;
+  std::memcpy(alone.data() + 12, &one, 4);
+  alone.insert(alone.end(), out.begin() + long(first), out.end());
+  EXPECT_FALSE(parseCapture(alone.data(), alone.size(), got, error));
+  EXPECT_NE(error.find("refers to texels no earlier frame holds"), std::string::npos) << error;
+}
+
+TEST(RsfVersion4, Version3StatesLoadWithDefaultFragmentState) {
+  const std::vector<Stream> frames = sampleFrames();
+  const std::vector<uint8_t> v3 = captureBytes(frames, 3);
+  ASSERT_EQ(v3.size(), kFileHeader + frameBytes(frames[0], 3) + frameBytes(frames[1], 3));
+  std::vector<Stream> got;
+  std::string error;
+  ASSERT_TRUE(parseCapture(v3.data(), v3.size(), got, error)) << error;
+  ASSERT_EQ(got.size(), 2u);
+  const RenderState defaults;
+  for (const RenderState& st : got[0].states) {
+    EXPECT_EQ(st.texture_env_mode, defaults.texture_env_mode);
+    EXPECT_EQ(st.alpha_func, defaults.alpha_func);
+  }
+  expectSameStream(frames[0], got[0]);
+}
+
+TEST(RsfVersion4, BadTexturesRefused) {
+  Stream s = sampleStream();
+  s.textures = {checker(3, 10, 4, 2)};
+  std::vector<uint8_t> bytes = captureBytes({s});
+  std::vector<Stream> got;
+  std::string error;
+  ASSERT_TRUE(parseCapture(bytes.data(), bytes.size(), got, error)) << error;
+  // Every truncation is refused.
+  for (size_t n = bytes.size() - 4 * 2 * 4 - 41 - 8; n < bytes.size(); ++n) {
+    std::vector<uint8_t> cut(bytes.begin(), bytes.begin() + long(n));
+    EXPECT_FALSE(parseCapture(cut.data(), cut.size(), got, error)) << n;
+  }
+  // A texture of size 0, and one listed twice.
+  Stream zero = s;
+  zero.textures[0].width = 0;
+  zero.textures[0].rgba = std::make_shared<std::vector<uint8_t>>();
+  EXPECT_EQ(validate(zero), "texture 0: bad size");
+  Stream twice = s;
+  twice.textures.push_back(checker(3, 13, 1, 1));
+  EXPECT_EQ(validate(twice), "texture 1: texture 3 listed twice");
 }
 
 }  // namespace
