@@ -273,6 +273,14 @@ int runInfo(const std::string& path, const InfoOptions& o) {
         if (eye[e]) std::printf(" %s %llu", eyeSpaceName(EyeSpace(e)), static_cast<unsigned long long>(eye[e]));
       std::printf(" (batches)\n");
     }
+    if (!s.textures.empty()) {
+      uint64_t bytes = 0;
+      for (const ProgramTexture& t : s.textures) bytes += t.rgba ? t.rgba->size() : 0;
+      std::printf("  textures    %zu (%llu KiB):", s.textures.size(), static_cast<unsigned long long>((bytes + 1023) / 1024));
+      for (const ProgramTexture& t : s.textures)
+        std::printf(" %u %ux%u %s", t.name, t.width, t.height, textureFormatName(t.base_format).c_str());
+      std::printf("\n");
+    }
     if (s.not_captured.total())
       std::printf("  not captured %s (%llu vertices)\n", describeNotCaptured(s.not_captured).c_str(),
                   static_cast<unsigned long long>(s.not_captured.vertices));

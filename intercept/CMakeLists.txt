@@ -26,6 +26,8 @@ add_library(restyle_layer SHARED
   hooks_buffers.cpp
   hooks_lists.cpp
   hooks_state.cpp
+  hooks_textures.cpp
+  textures.cpp
   hooks_frame.cpp
   hooks_skip.cpp
   skip.cpp

@@ -4,6 +4,7 @@
 // when something was drawn since the last boundary.
 #include "intercept/hooks.h"
 #include "intercept/skip.h"
+#include "intercept/textures.h"
 
 using restyle::scene::FrameEnd;
 
@@ -40,6 +41,7 @@ RESTYLE_HOOK(void, glCopyTexImage2D,
   restyle::intercept::skip::read("glCopyTexImage2D read the window's pixels", true);
   RESTYLE_MIRROR(ctx, endFrame(ctx, FrameEnd::CopyTexImage));
   RESTYLE_CALL_REAL(glCopyTexImage2D, (target, level, internalformat, x, y, w, h, border));
+  RESTYLE_MIRROR(ctx, restyle::intercept::textures::changed(ctx, target));
 }
 
 RESTYLE_HOOK(void, glCopyTexSubImage1D, (GLenum target, GLint level, GLint xoff, GLint x, GLint y, GLsizei w)) {
@@ -53,6 +55,7 @@ RESTYLE_HOOK(void, glCopyTexSubImage2D,
   restyle::intercept::skip::read("glCopyTexSubImage2D read the window's pixels", true);
   RESTYLE_MIRROR(ctx, endFrame(ctx, FrameEnd::CopyTexImage));
   RESTYLE_CALL_REAL(glCopyTexSubImage2D, (target, level, xoff, yoff, x, y, w, h));
+  RESTYLE_MIRROR(ctx, restyle::intercept::textures::changed(ctx, target));
 }
 
 RESTYLE_HOOK(void, glCopyTexSubImage3D,

@@ -19,6 +19,7 @@
 
 #include "intercept/dispatch.h"
 #include "intercept/log.h"
+#include "intercept/textures.h"
 #include "scene/rsf.h"
 
 namespace restyle::intercept {
@@ -172,6 +173,7 @@ void prepareChildEnvironment(Global& gl) {
 
 void initialize() {
   g = new Global;
+  Context::setFrameEndHook(textures::addFrameTextures);
   Config& c = g->config;
   if (const char* path = std::getenv("RESTYLE_LOG"); path && *path) {
     const int fd = ::open(path, O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);

@@ -3,6 +3,7 @@
 #include "intercept/mirror.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 
@@ -285,6 +286,25 @@ void Context::execute(Op op, const uint32_t* a, uint32_t n) {
       // Mesa accepts up to GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS; the mirror
       // keeps state for the first kMaxTexUnits and ignores the rest.
       if (a[0] >= GL_TEXTURE0 && a[0] < GL_TEXTURE0 + 192) active_texture_ = a[0] - GL_TEXTURE0;
+      break;
+    case Op::TexEnvMode:
+      if (active_texture_ < scene::kMaxTexUnits) {
+        state_.texture_env_mode[active_texture_] = a[0];
+        state_dirty_ = true;
+      }
+      break;
+    case Op::TexEnvColor:
+      if (active_texture_ == 0) {
+        for (int i = 0; i < 4; ++i) state_.texture_env_color[size_t(i)] = clampColor(flt(a[i]));
+        state_dirty_ = true;
+      }
+      break;
+    case Op::AlphaFunc:
+      if (a[0] >= GL_NEVER && a[0] <= GL_ALWAYS) {
+        state_.alpha_func = a[0];
+        state_.alpha_ref = std::clamp(flt(a[1]), 0.0f, 1.0f);
+        state_dirty_ = true;
+      }
       break;
     case Op::PushAttrib: pushAttrib(a[0]); break;
     case Op::PopAttrib: popAttrib(); break;
@@ -634,6 +654,8 @@ void Context::popAttrib() {
   if (m & GL_COLOR_BUFFER_BIT) {
     st.blend_src = o.blend_src;
     st.blend_dst = o.blend_dst;
+    st.alpha_func = o.alpha_func;
+    st.alpha_ref = o.alpha_ref;
     clear_color_ = s.clear_color;
     enableBits(scene::kEnableBlend | scene::kEnableAlphaTest);
   }
@@ -650,6 +672,8 @@ void Context::popAttrib() {
   if (m & GL_TEXTURE_BIT) {
     st.texture_2d = o.texture_2d;
     st.texture_enables = o.texture_enables;
+    st.texture_env_mode = o.texture_env_mode;
+    st.texture_env_color = o.texture_env_color;
     active_texture_ = s.active_texture;
     enableBits(scene::kEnableTexGen);
   }
@@ -962,9 +986,16 @@ float* Context::emitSpace(scene::Primitive prim, uint32_t attribs, uint32_t nver
   return stream_.data.data() + at;
 }
 
+namespace {
+std::atomic<Context::FrameEndHook> g_frame_end_hook{nullptr};
+}  // namespace
+
+void Context::setFrameEndHook(FrameEndHook fn) { g_frame_end_hook.store(fn, std::memory_order_release); }
+
 void Context::endFrame(scene::FrameEnd reason, bool always) {
   if (in_begin_) return;  // a swap or read inside glBegin/glEnd is an error
   if (before_frame_end_) before_frame_end_(this);
+  if (FrameEndHook hook = g_frame_end_hook.load(std::memory_order_acquire); hook && recording()) hook(this, stream_);
   const bool swap = reason == scene::FrameEnd::SwapBuffers;
   const bool empty = stream_.batches.empty() && stream_.not_captured.total() == 0 && !frame_dropped_;
   if (empty && swap && ended_by_read_) {

@@ -35,7 +35,7 @@ enum class Op : uint16_t {
   Enable, Disable, Light, LightModel, Material, ColorMaterial, ShadeModel, FrontFace,
   CullFace, PolygonMode, DepthFunc, DepthMask, BlendFunc, LineWidth, PointSize,
   Viewport, DepthRange, BindTexture, ActiveTexture, PushAttrib, PopAttrib,
-  ClearColor, Clear,
+  ClearColor, Clear, TexEnvMode, TexEnvColor, AlphaFunc,
   ListBase, CallList, CallLists,
   kCount
 };
@@ -205,6 +205,11 @@ class Context {
   // Called first thing when the frame ends (glsl/capture.cpp reads back
   // the draws it captured during the frame there).
   void setBeforeFrameEnd(std::function<void(Context*)> fn) { before_frame_end_ = std::move(fn); }
+  // Called by every context at each frame's end, after before_frame_end_,
+  // with the frame's Stream (the layer sets it: the textures the frame
+  // samples, intercept/textures.h).
+  using FrameEndHook = void (*)(Context*, scene::Stream&);
+  static void setFrameEndHook(FrameEndHook fn);
   // The frame being recorded is not handed on (what it holds is incomplete).
   void dropFrame() { frame_dropped_ = true; }
   // A batch recorded by drawCaptured before its vertices were known: where

@@ -59,6 +59,16 @@ nlohmann::json frameJson(const Stream& s, const Frame& f, bool with_stream) {
     if (by[e]) eye[eyeSpaceName(EyeSpace(e))] = by[e];
   for (const auto& o : f.objects)
     object_eye.push_back(o.first_batch < s.batches.size() ? eyeSpaceName(s.batches[o.first_batch].eye_space) : "?");
+  // The textures the frame samples, with the bytes their texels take.
+  nlohmann::json textures = nlohmann::json::array();
+  uint64_t texture_bytes = 0;
+  for (const ProgramTexture& t : s.textures) {
+    texture_bytes += t.rgba ? t.rgba->size() : 0;
+    textures.push_back({{"name", t.name}, {"version", t.version}, {"width", t.width}, {"height", t.height},
+                        {"base_format", textureFormatName(t.base_format)}});
+  }
+  j["textures"] = std::move(textures);
+  j["texture_bytes"] = texture_bytes;
   j["eye_space"] = std::move(eye);
   j["object_eye_space"] = (f.computed & kNeedObjects) ? object_eye : nlohmann::json(nullptr);
   if (const std::string why = emptyReason(s); !why.empty()) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cstdio>
 #include <cstring>
 #include <optional>
 #include <unordered_set>
@@ -34,6 +35,24 @@ void Stream::clear() {
   data.clear();
   indices.clear();
   textures.clear();
+}
+
+std::string textureFormatName(uint32_t f) {
+  switch (f) {
+    case 0x1908: return "rgba";
+    case 0x1907: return "rgb";
+    case 0x1906: return "alpha";
+    case 0x1909: return "luminance";
+    case 0x190A: return "luminance_alpha";
+    case 0x8049: return "intensity";
+    case 0x1903: return "red";
+    case 0x8227: return "rg";
+    default: {
+      char hex[16];
+      std::snprintf(hex, sizeof hex, "0x%04x", f);
+      return hex;
+    }
+  }
 }
 
 uint32_t stateTexture(const RenderState& r) { return (r.texture_enables[0] & 2u) ? r.texture_2d[0] : 0u; }

@@ -167,6 +167,8 @@ struct ProgramTexture {
 // The texture a state samples on unit 0 (GL_TEXTURE_2D enabled, a texture
 // bound), or 0.
 uint32_t stateTexture(const RenderState& r);
+// "rgba", "rgb", "alpha", "luminance", "luminance_alpha", "intensity", "red", "rg" (else "0x....").
+std::string textureFormatName(uint32_t base_format);
 
 // How a batch's eye space was found: the fixed-function matrices, or for a
 // draw captured after its vertex shader (intercept/glsl/) the projection

@@ -21,6 +21,7 @@ set(RESTYLE_OSMESA_APPS
   app_procaddress
   app_badinput
   app_fork_loop
+  app_textured
 )
 foreach(app IN LISTS RESTYLE_OSMESA_APPS)
   add_executable(${app} ${app}.c)

@@ -37,7 +37,7 @@ find_package(X11 REQUIRED)
 
 restyle_e2e_test(restyle_e2e_tests TIMEOUT 180 SOURCES e2e_test.cpp
   LIBS restyle_scene nlohmann_json::nlohmann_json
-  DEPENDS app_immediate app_lists app_arrays app_interleaved app_vbo app_twocontexts app_procaddress app_badinput app_glx)
+  DEPENDS app_textured app_immediate app_lists app_arrays app_interleaved app_vbo app_twocontexts app_procaddress app_badinput app_glx)
 target_compile_definitions(restyle_e2e_tests PRIVATE RESTYLE_LIB_DIR="${CMAKE_BINARY_DIR}/lib")
 
 # The drawing side of the CLI, end to end: `restyle run --present headless`
