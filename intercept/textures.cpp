@@ -155,6 +155,17 @@ void readParams(scene::ProgramTexture& t) {
   t.wrap_t = uint32_t(v);
 }
 
+// glGetTexImage gives one- and two-component textures as (L, 0, 0, 1) and
+// (L, 0, 0, A) (GL 4.6 compatibility, 8.11): spread as the texture
+// environment sees them, (L, L, L, 1), (L, L, L, A) and (I, I, I, I).
+void spreadComponents(uint32_t base, std::vector<uint8_t>& rgba) {
+  if (base != GL_LUMINANCE && base != GL_LUMINANCE_ALPHA && base != GL_INTENSITY) return;
+  for (size_t i = 0; i < rgba.size(); i += 4) {
+    rgba[i + 1] = rgba[i + 2] = rgba[i];
+    if (base == GL_INTENSITY) rgba[i + 3] = rgba[i];
+  }
+}
+
 // Texture `name` bound: level 0's texels as RGBA8 into e.read, at e.version.
 // False (with why) when it has no level 0 or would pass the cap.
 bool readTexels(Global& g, uint32_t name, Entry& e, std::string& why) {
@@ -175,6 +186,7 @@ bool readTexels(Global& g, uint32_t name, Entry& e, std::string& why) {
   }
   auto rgba = std::make_shared<std::vector<uint8_t>>(size_t(bytes));
   CALL(glGetTexImage, (GL_TEXTURE_2D, 0, GL_RGBA, GL_UNSIGNED_BYTE, rgba->data()));
+  spreadComponents(baseFormat(internal), *rgba);
   g.held = g.held - before + bytes;
   e.read.name = name;
   e.read.version = e.version;

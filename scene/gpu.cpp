@@ -283,7 +283,48 @@ void buildGpuBuffers(const Stream& s, const Frame& f, GpuBuffers& out) {
     g.info = {bt.state, object_of_batch[b], uint32_t(bt.primitive), uint32_t(id ^ (id >> 32))};
   }
   out.states.resize(s.states.size());
-  for (size_t i = 0; i < s.states.size(); ++i) out.states[i] = gpuStateOf(s.states[i]);
+  for (size_t i = 0; i < s.states.size(); ++i) {
+    out.states[i] = gpuStateOf(s.states[i]);
+    const uint32_t slot = textureSlot(s, s.states[i]);
+    out.states[i].texture.x = slot;
+    out.states[i].texture.z = slot ? textureBaseCode(s.textures[slot - 1].base_format) : RS_BASE_RGBA;
+  }
+}
+
+uint32_t textureSlot(const Stream& s, const RenderState& r) {
+  const uint32_t name = stateTexture(r);
+  if (!name) return 0;
+  for (size_t i = 0; i < s.textures.size() && i + 1 < RS_PROGRAM_TEXTURES; ++i)
+    if (s.textures[i].name == name) return uint32_t(i + 1);
+  return 0;
+}
+
+namespace {
+
+// GL_MODULATE, GL_REPLACE, GL_DECAL, GL_BLEND, GL_ADD; GL_COMBINE and the
+// others as GL_MODULATE, their most common result.
+uint32_t textureEnvCode(uint32_t mode) {
+  switch (mode) {
+    case 0x1E01: return RS_ENV_REPLACE;
+    case 0x2101: return RS_ENV_DECAL;
+    case 0x0BE2: return RS_ENV_BLEND;
+    case 0x0104: return RS_ENV_ADD;
+    default: return RS_ENV_MODULATE;
+  }
+}
+
+}  // namespace
+
+uint32_t textureBaseCode(uint32_t base_format) {
+  switch (base_format) {
+    case 0x1907: return RS_BASE_RGB;
+    case 0x1906: return RS_BASE_ALPHA;
+    case 0x1909: return RS_BASE_LUMINANCE;
+    case 0x190A: return RS_BASE_LUMINANCE_ALPHA;
+    case 0x8049: return RS_BASE_INTENSITY;
+    case 0x1903: case 0x8227: return RS_BASE_RGB;  // GL_RED, GL_RG: missing components 0, alpha 1
+    default: return RS_BASE_RGBA;
+  }
 }
 
 gpu::RsState gpuStateOf(const RenderState& r) {
@@ -319,6 +360,11 @@ gpu::RsState gpuStateOf(const RenderState& r) {
   }
   g.light_model_ambient = v4(r.light_model_ambient);
   g.sizes = {r.line_width, r.point_size, 0, 0};
+  g.texture = {0, textureEnvCode(r.texture_env_mode[0]), 0,
+               (r.enables & kEnableAlphaTest) && r.alpha_func >= 0x0200 && r.alpha_func <= 0x0207 ? r.alpha_func - 0x0200
+                                                                                                    : 7u};
+  g.texture_env_color = v4(r.texture_env_color);
+  g.alpha_ref = {r.alpha_ref, 0, 0, 0};
   for (int side = 0; side < 2; ++side) {
     const MaterialState& m = r.material[side];
     g.material[side] = {v4(m.ambient), v4(m.diffuse), v4(m.specular), v4(m.emission), {m.shininess, 0, 0, 0}};

@@ -45,8 +45,14 @@ struct GpuBuffers {
   std::vector<uint8_t> scratch_singular;                   // per Stream transform
 };
 
-// The fixed-function state as the GPU reads it.
+// The fixed-function state as the GPU reads it (without its texture's slot
+// and base format, which come from the Stream: textureSlot).
 gpu::RsState gpuStateOf(const RenderState& state);
+// Where the state's unit 0 texture is in rs_program_textures: 1 + its index
+// in s.textures, or 0 (none, or past the slots).
+uint32_t textureSlot(const Stream& s, const RenderState& state);
+// RS_BASE_* of a GL base internal format.
+uint32_t textureBaseCode(uint32_t base_format);
 
 // Fills out from a Frame built from stream. Uses what the Frame computed:
 // edges only when it has them, normals in the order program's > smooth >

@@ -157,7 +157,9 @@ struct ProgramTexture {
   uint32_t width = 0, height = 0;
   uint32_t min_filter = 0x2702, mag_filter = 0x2601;  // GL_NEAREST_MIPMAP_LINEAR, GL_LINEAR
   uint32_t wrap_s = 0x2901, wrap_t = 0x2901;          // GL_REPEAT
-  std::shared_ptr<const std::vector<uint8_t>> rgba;   // width * height * 4 bytes, rows bottom first (GL's order)
+  // width * height * 4 bytes, rows bottom first (GL's order), as the texture
+  // environment sees them: luminance in R, G and B, intensity in all four.
+  std::shared_ptr<const std::vector<uint8_t>> rgba;
   bool operator==(const ProgramTexture& o) const {
     return name == o.name && version == o.version && base_format == o.base_format && width == o.width &&
            height == o.height && min_filter == o.min_filter && mag_filter == o.mag_filter && wrap_s == o.wrap_s &&

@@ -110,11 +110,32 @@ struct RsMaterial {
   vec4 shininess;  // x
 };
 
+// The program's textures a frame can sample (rs_program_textures; element 0 is white):
+// with a style's own (at most 7) and its G-buffer, within the 32 samplers per stage
+// Vulkan guarantees and lavapipe gives.
+#define RS_PROGRAM_TEXTURES 24u
+// RsState.texture.y: unit 0's texture environment; .z: the texture's base format.
+#define RS_ENV_MODULATE 0u
+#define RS_ENV_REPLACE 1u
+#define RS_ENV_DECAL 2u
+#define RS_ENV_BLEND 3u
+#define RS_ENV_ADD 4u
+#define RS_BASE_RGBA 0u
+#define RS_BASE_RGB 1u
+#define RS_BASE_ALPHA 2u
+#define RS_BASE_LUMINANCE 3u
+#define RS_BASE_LUMINANCE_ALPHA 4u
+#define RS_BASE_INTENSITY 5u
+
 struct RsState {
   uvec4 flags;               // x: RS_ENABLE_* bits, y: enabled lights (bit i), z: RS_STATE_* bits, w: 0
   uvec4 color_material;      // x: RS_CM_* bits (0 when colour material is off)
   vec4 light_model_ambient;
   vec4 sizes;                // x: glLineWidth, y: glPointSize (GL window pixels)
+  uvec4 texture;             // x: unit 0's texture in rs_program_textures (0: none), y: RS_ENV_*, z: RS_BASE_*,
+                             // w: the alpha test (0..7: GL_NEVER..GL_ALWAYS; 7 when it is off)
+  vec4 texture_env_color;    // GL_TEXTURE_ENV_COLOR (GL_BLEND)
+  vec4 alpha_ref;            // x: the alpha test's reference value
   RsMaterial material[2];    // front, back
   RsLight lights[8];
 };
@@ -127,7 +148,7 @@ struct RsGlobals {
 };
 
 #ifdef __cplusplus
-static_assert(sizeof(RsLight) == 96 && sizeof(RsMaterial) == 80 && sizeof(RsState) == 992, "std430 layout");
+static_assert(sizeof(RsLight) == 96 && sizeof(RsMaterial) == 80 && sizeof(RsState) == 1040, "std430 layout");
 static_assert(sizeof(RsGlobals) == 64, "std140 layout");
 static_assert(sizeof(RsVertex) == 80 && sizeof(RsEdge) == 64 && sizeof(RsBatch) == 304, "std430 layout");
 }  // namespace restyle::gpu

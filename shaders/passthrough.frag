@@ -1,7 +1,8 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // The program's own look: fixed-function lighting per vertex (Gouraud, or
-// flat from the provoking vertex), vertex colours, the program's culling.
+// flat from the provoking vertex), vertex colours, unit 0's texture through
+// its texture environment, the alpha test, the program's culling.
 #define RS_FIXED_FUNCTION 1
 #include "restyle.glsl"
 #include "mesh.glsl"
@@ -13,5 +14,8 @@ void main() {
   bool flat_shaded = (rs_states[rs_batches[rs_batch].info.x].flags.z & RS_STATE_FLAT) != 0u;
   bool front = rsFrontFacing(rs_batch);
   vec4 c = flat_shaded ? (front ? rs_lit_front_flat : rs_lit_back_flat) : (front ? rs_lit_front : rs_lit_back);
+  uint st = rs_batches[rs_batch].info.x;
+  c = rsTextureEnv(st, c, rs_texcoord);
+  if (!rsAlphaTest(st, c.a)) discard;
   out_color = c;
 }

@@ -43,6 +43,13 @@ layout(push_constant) uniform RsPassBlock {
 
 RS_TEXTURES
 
+// The program's own textures (set 3, vk/program_textures.h): element 0 is
+// white, RsState.texture.x picks a state's unit 0 texture.
+#ifndef RS_NONUNIFORM
+#define RS_NONUNIFORM(i) (i)
+#endif
+layout(set = 3, binding = 0) uniform sampler2D rs_program_textures[RS_PROGRAM_TEXTURES];
+
 // The G-buffer (eye-space normal, linear depth; see gbuffer.frag) of the
 // style's target = "gbuffer" passes, for the passes after them: declared
 // when the style has such a pass (set 2; its own passes do not see it).
@@ -317,6 +324,66 @@ bool rsProgramCulled(uint b) {
 bool rsPassCulled(uint b) {
   if (rs_pass.cull == 0u) return false;
   return rsFrontFacing(b) == (rs_pass.cull == 2u);
+}
+#endif
+
+#ifdef RS_STAGE_FRAGMENT
+// The program's texel for state st at texcoord (its unit 0 texture, white
+// without one), as the texture environment sees it.
+vec4 rsProgramTexel(uint st, vec4 texcoord) {
+  uint slot = rs_states[st].texture.x;
+  vec2 uv = texcoord.q != 0.0 ? texcoord.st / texcoord.q : texcoord.st;
+  return texture(rs_program_textures[RS_NONUNIFORM(slot)], uv);
+}
+
+// The fixed-function texture environment of state st (unit 0) applied to
+// the fragment colour cf (GL 1.5 table 3.22; GL_COMBINE as GL_MODULATE).
+vec4 rsTextureEnv(uint st, vec4 cf, vec4 texcoord) {
+  uvec4 t = rs_states[st].texture;
+  if (t.x == 0u) return cf;
+  vec4 ct = rsProgramTexel(st, texcoord);
+  uint base = t.z;
+  bool has_alpha = base == RS_BASE_RGBA || base == RS_BASE_ALPHA || base == RS_BASE_LUMINANCE_ALPHA ||
+                   base == RS_BASE_INTENSITY;
+  bool has_color = base != RS_BASE_ALPHA;
+  vec4 cc = rs_states[st].texture_env_color;
+  vec3 rgb = cf.rgb;
+  float a = cf.a;
+  if (t.y == RS_ENV_REPLACE) {
+    if (has_color) rgb = ct.rgb;
+    if (has_alpha) a = ct.a;
+  } else if (t.y == RS_ENV_DECAL) {
+    if (base == RS_BASE_RGB) rgb = ct.rgb;
+    if (base == RS_BASE_RGBA) rgb = mix(cf.rgb, ct.rgb, ct.a);
+  } else if (t.y == RS_ENV_BLEND) {
+    if (has_color) rgb = mix(cf.rgb, cc.rgb, ct.rgb);
+    if (base == RS_BASE_INTENSITY) a = mix(cf.a, cc.a, ct.a);
+    else if (has_alpha) a = cf.a * ct.a;
+  } else if (t.y == RS_ENV_ADD) {
+    if (has_color) rgb = min(cf.rgb + ct.rgb, vec3(1.0));
+    if (base == RS_BASE_INTENSITY) a = min(cf.a + ct.a, 1.0);
+    else if (has_alpha) a = cf.a * ct.a;
+  } else {
+    if (has_color) rgb = cf.rgb * ct.rgb;
+    if (has_alpha) a = cf.a * ct.a;
+  }
+  return vec4(rgb, a);
+}
+
+// Whether alpha a passes state st's alpha test.
+bool rsAlphaTest(uint st, float a) {
+  uint f = rs_states[st].texture.w;
+  float r = rs_states[st].alpha_ref.x;
+  switch (f) {
+    case 0u: return false;
+    case 1u: return a < r;
+    case 2u: return a == r;
+    case 3u: return a <= r;
+    case 4u: return a > r;
+    case 5u: return a != r;
+    case 6u: return a >= r;
+    default: return true;
+  }
 }
 #endif
 

@@ -1,4 +1,4 @@
-add_library(restyle_vk STATIC compiler.cpp context.cpp resources.cpp target.cpp textures.cpp pipeline.cpp renderer.cpp restyler.cpp png.cpp watch.cpp swapchain.cpp)
+add_library(restyle_vk STATIC compiler.cpp context.cpp resources.cpp target.cpp textures.cpp program_textures.cpp pipeline.cpp renderer.cpp restyler.cpp png.cpp watch.cpp swapchain.cpp)
 target_include_directories(restyle_vk PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(restyle_vk PUBLIC restyle_scene restyle_styles Vulkan::Vulkan
   PRIVATE restyle_warnings glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits)

@@ -1,5 +1,7 @@
 #include "vk/pipeline.h"
 
+#include "shaders/frame_layout.h"
+
 #include <filesystem>
 
 #include "vk/target.h"
@@ -55,8 +57,9 @@ std::string findShader(const std::vector<std::string>& dirs, const char* name) {
 
 }  // namespace
 
-std::string passPreamble(const styles::Style& style, const styles::Pass& pass) {
+std::string passPreamble(const styles::Style& style, const styles::Pass& pass, bool nonuniform) {
   std::string s = "#extension GL_GOOGLE_include_directive : require\n";
+  if (nonuniform) s += "#extension GL_EXT_nonuniform_qualifier : require\n#define RS_NONUNIFORM(i) nonuniformEXT(i)\n";
   s += "#define " + std::string(sourceDefine(pass.source)) + " 1\n";
   s += "#define RS_PARAM_SLOTS " + std::to_string(std::max<size_t>(1, style.params.size())) + "\n";
   for (size_t i = 0; i < style.params.size(); ++i)
@@ -125,20 +128,30 @@ StyleObjects::~StyleObjects() {
   if (texture_layout) vkDestroyDescriptorSetLayout(device, texture_layout, nullptr);
   if (gbuffer_pool) vkDestroyDescriptorPool(device, gbuffer_pool, nullptr);
   if (gbuffer_layout) vkDestroyDescriptorSetLayout(device, gbuffer_layout, nullptr);
+  if (empty_layout) vkDestroyDescriptorSetLayout(device, empty_layout, nullptr);
   if (gbuffer_sampler) vkDestroySampler(device, gbuffer_sampler, nullptr);
   for (VkSampler s : samplers) vkDestroySampler(device, s, nullptr);
 }
 
 Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& c, ShaderCompiler& compiler,
                                                         const std::vector<std::string>& dirs, VkDescriptorSetLayout frame_layout,
-                                                        const styles::Style& style, VkSampleCountFlagBits samples) {
+                                                        VkDescriptorSetLayout program_layout, const styles::Style& style,
+                                                        VkSampleCountFlagBits samples) {
   auto so = std::make_unique<StyleObjects>();
   so->device = c.device();
   so->style = style;
   so->samples = samples;
   for (const auto& p : style.params) so->params.push_back(p.value);
 
-  // Textures and their set.
+  // Textures and their set, within the samplers a stage may see with the
+  // program's textures (set 3) and the G-buffer.
+  const uint64_t samplers = style.textures.size() + RS_PROGRAM_TEXTURES + (style.usesGBuffer() ? 1 : 0);
+  if (samplers > c.properties().limits.maxPerStageDescriptorSamplers)
+    return Error{VK_ERROR_TOO_MANY_OBJECTS, "the style has " + std::to_string(style.textures.size()) +
+                                                " textures: at most " +
+                                                std::to_string(c.properties().limits.maxPerStageDescriptorSamplers -
+                                                               RS_PROGRAM_TEXTURES - 1) +
+                                                " on this device"};
   std::vector<VkDescriptorSetLayoutBinding> bindings;
   for (size_t i = 0; i < style.textures.size(); ++i) {
     const auto& spec = style.textures[i];
@@ -190,10 +203,15 @@ Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& c, ShaderCompil
     auto g = createGBufferSet(c, *so);
     if (!g) return g.error();
   }
-  const VkDescriptorSetLayout sets[3] = {frame_layout, so->texture_layout, so->gbuffer_layout};
+  if (!so->gbuffer_layout) {
+    VkDescriptorSetLayoutCreateInfo ei{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    RS_VK_TRY(vkCreateDescriptorSetLayout(c.device(), &ei, nullptr, &so->empty_layout));
+  }
+  const VkDescriptorSetLayout sets[4] = {frame_layout, so->texture_layout,
+                                         so->gbuffer_layout ? so->gbuffer_layout : so->empty_layout, program_layout};
   VkPushConstantRange push{VK_SHADER_STAGE_ALL_GRAPHICS, 0, sizeof(PassPush)};
   VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  pli.setLayoutCount = so->gbuffer_layout ? 3 : 2;
+  pli.setLayoutCount = 4;
   pli.pSetLayouts = sets;
   pli.pushConstantRangeCount = 1;
   pli.pPushConstantRanges = &push;
@@ -202,7 +220,7 @@ Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& c, ShaderCompil
   const std::string fullscreen_vert = findShader(dirs, "fullscreen.vert");
   std::string errors;
   for (const auto& pass : style.passes) {
-    const std::string preamble = passPreamble(style, pass);
+    const std::string preamble = passPreamble(style, pass, c.nonuniformSampling());
     struct Stage {
       ShaderStage stage;
       VkShaderStageFlagBits bit;

@@ -46,6 +46,7 @@ struct StyleObjects {
   // Set 2, only when style.usesGBuffer(): rsGBuffer, the renderer's
   // G-buffer image (writeGBufferDescriptor points it at one).
   VkDescriptorSetLayout gbuffer_layout = VK_NULL_HANDLE;
+  VkDescriptorSetLayout empty_layout = VK_NULL_HANDLE;  // set 2 of styles without a G-buffer
   VkDescriptorPool gbuffer_pool = VK_NULL_HANDLE;
   VkDescriptorSet gbuffer_set = VK_NULL_HANDLE;
   VkSampler gbuffer_sampler = VK_NULL_HANDLE;
@@ -54,11 +55,13 @@ struct StyleObjects {
   ~StyleObjects();
 };
 
-// Builds everything for style. frame_layout is set 0 (the Frame's buffers).
+// Builds everything for style. frame_layout is set 0 (the Frame's buffers),
+// program_layout set 3 (the program's textures, vk/program_textures.h).
 // Compile errors come back as "file:line: message" lines in Error::reason.
 Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& context, ShaderCompiler& compiler,
                                                         const std::vector<std::string>& shader_dirs,
-                                                        VkDescriptorSetLayout frame_layout, const styles::Style& style,
+                                                        VkDescriptorSetLayout frame_layout,
+                                                        VkDescriptorSetLayout program_layout, const styles::Style& style,
                                                         VkSampleCountFlagBits samples);
 
 // Points the style's G-buffer set at view (in SHADER_READ_ONLY_OPTIMAL when
@@ -66,7 +69,7 @@ Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& context, Shader
 void writeGBufferDescriptor(StyleObjects& objects, VkImageView view);
 
 // The preamble a pass's shaders are compiled with.
-std::string passPreamble(const styles::Style& style, const styles::Pass& pass);
+std::string passPreamble(const styles::Style& style, const styles::Pass& pass, bool nonuniform = true);
 
 // Uploads a generated texture (all levels and layers) and leaves it in
 // SHADER_READ_ONLY_OPTIMAL layout.

@@ -84,6 +84,8 @@ struct Renderer::Impl {
   std::array<Slot, 2> slots;
   uint32_t next_slot = 0;
   std::unique_ptr<StyleObjects> style;
+  std::unique_ptr<ProgramTextures> program_textures;  // set 3
+  uint64_t frames = 0;
   std::unique_ptr<Target> target;
   Image gbuffer_color, gbuffer_depth;  // for styles with target = "gbuffer" passes; sized as the target
   std::vector<uint32_t> edge_lists;     // scratch, reused
@@ -112,6 +114,7 @@ struct Renderer::Impl {
     }
     geometry.buffer.reset();
     edge_view.buffer.reset();
+    program_textures.reset();
     if (pool) vkDestroyDescriptorPool(d, pool, nullptr);
     if (frame_layout) vkDestroyDescriptorSetLayout(d, frame_layout, nullptr);
   }
@@ -135,6 +138,9 @@ struct Renderer::Impl {
     pi.poolSizeCount = 2;
     pi.pPoolSizes = sizes;
     RS_VK_TRY(vkCreateDescriptorPool(c.device(), &pi, nullptr, &pool));
+    auto pt = ProgramTextures::create(c, uint32_t(slots.size()));
+    if (!pt) return pt.error();
+    program_textures = std::move(*pt);
     for (Slot& s : slots) {
       VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
       ai.descriptorPool = pool;
@@ -245,7 +251,8 @@ Result<std::unique_ptr<Renderer>> Renderer::create(Context& context, ShaderCompi
 
 bool Renderer::setStyle(const styles::Style& style, std::string& error) {
   const VkSampleCountFlagBits samples = impl_->style ? impl_->style->samples : VK_SAMPLE_COUNT_1_BIT;
-  auto so = buildStyleObjects(impl_->c, impl_->compiler, impl_->dirs, impl_->frame_layout, style, samples);
+  auto so = buildStyleObjects(impl_->c, impl_->compiler, impl_->dirs, impl_->frame_layout,
+                              impl_->program_textures->layout(), style, samples);
   if (!so) {
     error = so.error().result == VK_ERROR_INITIALIZATION_FAILED ? so.error().reason : so.error().str();
     return false;
@@ -299,7 +306,8 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
   const VkSampleCountFlagBits samples = settings.msaa == 4 ? VK_SAMPLE_COUNT_4_BIT : VK_SAMPLE_COUNT_1_BIT;
   if (settings.msaa != 1 && settings.msaa != 4) return Error{VK_ERROR_FORMAT_NOT_SUPPORTED, "MSAA must be 1 or 4"};
   if (m.style->samples != samples) {
-    auto so = buildStyleObjects(m.c, m.compiler, m.dirs, m.frame_layout, m.style->style, samples);
+    auto so = buildStyleObjects(m.c, m.compiler, m.dirs, m.frame_layout, m.program_textures->layout(),
+                                m.style->style, samples);
     if (!so) return so.error();
     vkDeviceWaitIdle(d);
     (*so)->params = m.style->params;
@@ -313,9 +321,13 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
   }
   if (auto gs = m.ensureGBuffer(width, height); !gs) return gs.error();
   const auto t_upload = Clock::now();
-  Slot& slot = m.slots[m.next_slot];
+  const uint32_t slot_index = m.next_slot;
+  Slot& slot = m.slots[slot_index];
   m.next_slot = (m.next_slot + 1) % m.slots.size();
   RS_VK_TRY(vkWaitForFences(d, 1, &slot.fence, VK_TRUE, UINT64_MAX));
+  ProgramTextureStats texture_stats;
+  if (auto t = m.program_textures->update(slot_index, stream.textures, ++m.frames, texture_stats); !t) return t.error();
+  const VkDescriptorSet program_set = m.program_textures->set(slot_index);
   m.buildEdgeLists(g);
 
   // The device's alignment for every section.
@@ -424,6 +436,7 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
   }
   vkUpdateDescriptorSets(d, kBindingCount, writes.data(), 0, nullptr);
   if (stats) {
+    stats->textures = texture_stats;
     stats->upload_ms = msSince(t_upload);
     stats->bytes_uploaded = uploaded;
     stats->buffers_reused = reused;
@@ -457,6 +470,7 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
     // those that draw into it.
     const uint32_t set_count = m.style->gbuffer_set && !pass.target_gbuffer ? 3 : 2;
     vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.style->layout, 0, set_count, sets, 0, nullptr);
+    vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.style->layout, 3, 1, &program_set, 0, nullptr);
     PassPush push;
     push.edge_offset = m.edge_list_at[2 * p];
     push.flags = pass.classify_gpu ? 1u : 0u;

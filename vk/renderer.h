@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "vk/program_textures.h"
+
 #include "scene/frame.h"
 #include "scene/gpu.h"
 #include "styles/style.h"
@@ -44,6 +46,7 @@ struct RenderStats {
   // and params always.
   uint64_t bytes_uploaded = 0;
   uint64_t buffers_reused = 0;  // resident sections left as they were (5 geometry, 2 edge view)
+  ProgramTextureStats textures;  // the program's textures the frame sampled
 };
 
 class Renderer {
