@@ -1,8 +1,9 @@
 #include "image_compare.h"
 
-#include <cmath>
+#include <algorithm>
 #include <cstdlib>
-#include <limits>
+
+#include "scene/image_error.h"
 
 namespace restyle::testing {
 
@@ -11,27 +12,16 @@ ImageDifference compareImages(const vk::Pixels& a, const vk::Pixels& b, uint32_t
   d.same_size = a.width == b.width && a.height == b.height && a.rgba.size() == b.rgba.size();
   if (!d.same_size || a.rgba.empty()) return d;
   const size_t n = size_t(a.width) * a.height;
-  double sum = 0, sq = 0;
-  uint64_t over8 = 0;
   for (size_t i = 0; i < n; ++i) {
-    int worst = 0, worst_alpha = 0;
-    for (int c = 0; c < 4; ++c) {
-      const int e = std::abs(int(a.rgba[4 * i + c]) - int(b.rgba[4 * i + c]));
-      if (c < 3) {
-        sum += e;
-        sq += double(e) * e;
-        worst = std::max(worst, e);
-      } else {
-        worst_alpha = e;
-      }
-    }
-    if (uint32_t(std::max(worst, worst_alpha)) > threshold) ++d.differing;
-    if (worst > 8) ++over8;
+    int worst = 0;
+    for (int c = 0; c < 4; ++c) worst = std::max(worst, std::abs(int(a.rgba[4 * i + c]) - int(b.rgba[4 * i + c])));
+    if (uint32_t(worst) > threshold) ++d.differing;
   }
-  d.mean_abs = sum / double(3 * n);
-  const double mse = sq / double(3 * n);
-  d.psnr_db = mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : std::numeric_limits<double>::infinity();
-  d.share_over_8 = double(over8) / double(n);
+  // The measures `restyle render --compare` prints, from the same code.
+  const scene::ImageError e = scene::imageError(a.rgba.data(), b.rgba.data(), n);
+  d.mean_abs = e.mean_abs;
+  d.psnr_db = e.psnr_db;
+  d.share_over_8 = e.share_over_8;
   return d;
 }
 
