@@ -16,6 +16,7 @@
 #include <fstream>
 #include <iterator>
 #include <set>
+#include <sstream>
 #include <unistd.h>
 
 #include "image_compare.h"
@@ -95,17 +96,94 @@ struct GoldenCase {
   uint32_t width, height;
 };
 
+GoldenCase goldenCase(const std::string& scene) {
+  return scene == "demo" ? GoldenCase{"demo", 256, 192} : GoldenCase{"gears", 160, 160};
+}
+
+fs::path goldenPath(const std::string& scene, const std::string& style) {
+  return fs::path(RESTYLE_SOURCE_DIR) / "tests/golden" / scene / (style + ".png");
+}
+
+// A bound on the whole image, per scene and style, on top of the per-pixel
+// rule above: the mean absolute error over RGB (0..255) and the share of
+// pixels with some RGB channel off by more than 8/255. The per-pixel rule
+// alone passes every lit surface darkened to 0.86x and toon's middle tone
+// moved from 0.72 to 0.60 (each under 40/255 a channel); these bounds fail
+// both (Golden.RejectsLitSurfacesDarkened, Render.GoldenRejectsToonMiddleTone
+// Moved).
+//
+// Calibration (lavapipe, LLVM 15, December 2026): each bound is three times
+// what today's render differs from its approved golden by, and at least 0.25
+// mean and 0.5%. The demo's renders drift from their goldens by up to 0.53
+// mean and 0.62% (approved on another lavapipe build), the gears' by at most
+// 0.08 and 0.16%. The smallest of the two changes above is toon's middle
+// tone: 1.34 mean and 5.97% on the demo, 0.16 and 1.68% on the gears, over
+// three times the bound's share; surfaces darkened give at least 3.4 mean
+// and 11% in every style. Approve goldens again before tightening these.
+struct WholeImageBound {
+  const char* scene;
+  const char* style;
+  double mean_abs, share_over_8;
+};
+
+constexpr WholeImageBound kWholeImageBounds[] = {
+    {"demo", "blueprint", 0.25, 0.007},           {"demo", "colored-pencil", 0.40, 0.015},
+    {"demo", "colored-pencil-2001", 0.50, 0.011}, {"demo", "depth-cued", 0.55, 0.012},
+    {"demo", "hatching", 1.35, 0.016},            {"demo", "high-contrast", 1.60, 0.015},
+    {"demo", "passthrough", 0.30, 0.005},         {"demo", "pencil", 0.35, 0.007},
+    {"demo", "sketch", 0.40, 0.019},              {"demo", "toon", 1.45, 0.018},
+    {"demo", "wireframe", 1.00, 0.013},           {"demo", "wireframe-features", 1.10, 0.014},
+    {"gears", "blueprint", 0.25, 0.005},          {"gears", "colored-pencil", 0.25, 0.005},
+    {"gears", "colored-pencil-2001", 0.25, 0.005}, {"gears", "depth-cued", 0.25, 0.005},
+    {"gears", "hatching", 0.25, 0.005},           {"gears", "high-contrast", 0.25, 0.005},
+    {"gears", "passthrough", 0.25, 0.005},        {"gears", "pencil", 0.25, 0.005},
+    {"gears", "sketch", 0.25, 0.005},             {"gears", "toon", 0.25, 0.005},
+    {"gears", "wireframe", 0.25, 0.005},          {"gears", "wireframe-features", 0.25, 0.005},
+};
+
+// The bound of (scene, style); a style without one fails its golden test
+// until it is calibrated and listed above.
+const WholeImageBound* wholeImageBound(const std::string& scene, const std::string& style) {
+  for (const WholeImageBound& b : kWholeImageBounds)
+    if (scene == b.scene && style == b.style) return &b;
+  return nullptr;
+}
+
+// Why `actual` does not pass as the golden `expected` of (scene, style), or
+// "" when it does. Both must be the same size.
+std::string goldenMismatch(const vk::Pixels& actual, const vk::Pixels& expected, const std::string& scene,
+                           const std::string& style) {
+  const auto d = restyle::testing::compareImages(actual, expected, kChannelThreshold);
+  if (!d.same_size) return "the images differ in size";
+  std::ostringstream why;
+  const uint64_t allowed = uint64_t(kAllowedShare * actual.width * actual.height);
+  if (d.differing > allowed)
+    why << d.differing << " pixels differ by more than " << kChannelThreshold << " (allowed " << allowed << "); ";
+  const WholeImageBound* bound = wholeImageBound(scene, style);
+  if (!bound) return "no whole-image bound for " + scene + "/" + style + " in kWholeImageBounds";
+  if (d.mean_abs > bound->mean_abs) why << "mean error " << d.mean_abs << " over " << bound->mean_abs << "; ";
+  if (d.share_over_8 > bound->share_over_8)
+    why << 100 * d.share_over_8 << "% of the pixels off by more than 8 (allowed " << 100 * bound->share_over_8
+        << "%); ";
+  return why.str();
+}
+
+bool updatingGoldens() {
+  const char* u = std::getenv("RESTYLE_GOLDEN_UPDATE");
+  return u && std::string(u) == "1";
+}
+
 class Golden : public Render, public ::testing::WithParamInterface<std::tuple<std::string, std::string>> {};
 
 TEST_P(Golden, MatchesTheApprovedImage) {
   const auto& [scene, style] = GetParam();
-  const GoldenCase c = scene == "demo" ? GoldenCase{"demo", 256, 192} : GoldenCase{"gears", 160, 160};
+  const GoldenCase c = goldenCase(scene);
   const Stream s = loadScene(c.scene);
   const vk::Pixels actual = draw(s, style, c.width, c.height);
   ASSERT_EQ(actual.width, c.width);
-  const fs::path golden = fs::path(RESTYLE_SOURCE_DIR) / "tests/golden" / scene / (style + ".png");
+  const fs::path golden = goldenPath(scene, style);
   std::string error;
-  if (const char* u = std::getenv("RESTYLE_GOLDEN_UPDATE"); u && std::string(u) == "1") {
+  if (updatingGoldens()) {
     fs::create_directories(golden.parent_path());
     ASSERT_TRUE(vk::writePng(golden.string(), actual, error)) << error;
     GTEST_SKIP() << "approved " << golden;
@@ -113,18 +191,75 @@ TEST_P(Golden, MatchesTheApprovedImage) {
   vk::Pixels expected;
   ASSERT_TRUE(vk::readPng(golden.string(), expected, error))
       << error << " (no golden yet? run tests/golden/approve.sh and look at the images)";
-  const auto d = restyle::testing::compareImages(actual, expected, kChannelThreshold);
-  ASSERT_TRUE(d.same_size) << "golden " << expected.width << "x" << expected.height;
-  const uint64_t allowed = uint64_t(kAllowedShare * actual.width * actual.height);
-  if (d.differing > allowed) {
+  ASSERT_EQ(actual.width, expected.width);
+  ASSERT_EQ(actual.height, expected.height);
+  const std::string why = goldenMismatch(actual, expected, scene, style);
+  if (!why.empty()) {
     const fs::path out = fs::path(RESTYLE_BINARY_DIR) / "golden-out" / scene;
     fs::create_directories(out);
     vk::writePng((out / (style + ".png")).string(), actual, error);
-    vk::writePng((out / (style + "-diff.png")).string(), restyle::testing::diffImage(actual, expected, kChannelThreshold),
-                 error);
-    FAIL() << d.differing << " pixels differ by more than " << kChannelThreshold << " (allowed " << allowed
-           << "); actual and diff in " << out;
+    vk::writePng((out / (style + "-diff.png")).string(), restyle::testing::diffImage(actual, expected, 8), error);
+    FAIL() << why << "actual and diff (channels off by more than 8 in red) in " << out;
   }
+}
+
+// The pixels a style draws over its own background (those that differ from
+// its image of the same frame with nothing drawn in it), times 0.86: what a
+// lighting change that dims every lit surface looks like.
+vk::Pixels darkenDrawn(const vk::Pixels& image, const vk::Pixels& background) {
+  vk::Pixels out = image;
+  for (size_t i = 0; i < size_t(image.width) * image.height; ++i) {
+    bool drawn = false;
+    for (int ch = 0; ch < 3; ++ch) drawn |= image.rgba[4 * i + ch] != background.rgba[4 * i + ch];
+    if (!drawn) continue;
+    for (int ch = 0; ch < 3; ++ch) out.rgba[4 * i + ch] = uint8_t(std::lround(0.86 * image.rgba[4 * i + ch]));
+  }
+  return out;
+}
+
+TEST_P(Golden, RejectsLitSurfacesDarkened) {
+  if (updatingGoldens()) GTEST_SKIP() << "approving goldens";
+  const auto& [scene, style] = GetParam();
+  const GoldenCase c = goldenCase(scene);
+  const Stream s = loadScene(c.scene);
+  Stream nothing = s;
+  nothing.batches.clear();
+  const vk::Pixels actual = draw(s, style, c.width, c.height);
+  const vk::Pixels background = draw(nothing, style, c.width, c.height);
+  vk::Pixels expected;
+  std::string error;
+  ASSERT_TRUE(vk::readPng(goldenPath(scene, style).string(), expected, error)) << error;
+  ASSERT_EQ(goldenMismatch(actual, expected, scene, style), "") << "the render itself passes";
+  const vk::Pixels darker = darkenDrawn(actual, background);
+  ASSERT_NE(darker.rgba, actual.rgba) << "the style draws something over its background";
+  EXPECT_NE(goldenMismatch(darker, expected, scene, style), "") << "surfaces darkened to 0.86x pass as the golden";
+}
+
+// Toon's middle tone moved from 0.72 to 0.60 (a copy of toon.toml with that
+// ramp colour changed) fails the toon goldens of both scenes.
+TEST_F(Render, GoldenRejectsToonMiddleToneMoved) {
+  if (updatingGoldens()) GTEST_SKIP() << "approving goldens";
+  const fs::path dir = fs::temp_directory_path() / ("restyle-toon-tone-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ifstream in(restyle::styles::resolveStylePath("toon"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string middle = "[0.72, 0.72, 0.75]";
+  size_t replaced = 0;
+  for (size_t at; (at = text.find(middle)) != std::string::npos; ++replaced) text.replace(at, middle.size(), "[0.60, 0.60, 0.63]");
+  ASSERT_EQ(replaced, 2u) << "toon.toml's ramp changed: its middle tone is no longer " << middle;
+  std::ofstream(dir / "toon.toml") << text;
+  for (const char* scene : {"demo", "gears"}) {
+    SCOPED_TRACE(scene);
+    const GoldenCase c = goldenCase(scene);
+    const Stream s = loadScene(c.scene);
+    vk::Pixels expected;
+    std::string error;
+    ASSERT_TRUE(vk::readPng(goldenPath(scene, "toon").string(), expected, error)) << error;
+    const vk::Pixels moved = draw(s, (dir / "toon.toml").string(), c.width, c.height);
+    ASSERT_NE(moved.rgba, draw(s, "toon", c.width, c.height).rgba) << "the changed ramp is drawn";
+    EXPECT_NE(goldenMismatch(moved, expected, scene, "toon"), "") << "toon with its middle tone at 0.60 passes";
+  }
+  fs::remove_all(dir);
 }
 
 std::vector<std::tuple<std::string, std::string>> goldenCases() {
