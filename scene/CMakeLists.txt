@@ -1,4 +1,4 @@
-add_library(restyle_scene STATIC stream.cpp rsf.cpp image_error.cpp weld.cpp frame.cpp objects.cpp edges.cpp build.cpp assemble.cpp view.cpp
+add_library(restyle_scene STATIC stream.cpp rsf.cpp rsf_chunks.cpp rsf_image.cpp image_error.cpp weld.cpp frame.cpp objects.cpp edges.cpp build.cpp assemble.cpp view.cpp
             cache.cpp gpu.cpp)
 target_include_directories(restyle_scene PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(restyle_scene PRIVATE restyle_warnings PUBLIC Threads::Threads)

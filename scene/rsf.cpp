@@ -26,7 +26,7 @@ constexpr size_t kBatchSize = 52;          // as serializeStream writes a Batch
 static_assert(kFrameHeaderSizeV1 == 4 + 8 + 4 + 4 + 5 * 8);
 static_assert(kFrameHeaderSizeV2 == kFrameHeaderSizeV1 + 4 * 4 + 4);
 static_assert(kFrameHeaderSize == kFrameHeaderSizeV2 + kNotCapturedCount * 4 + 8);
-static_assert(kRsfOldestVersion == 1 && kRsfVersion == 3, "parseFrame and serializeStream know versions 1 to 3");
+static_assert(kRsfOldestVersion == 1 && kRsfVersion == 4, "parseFrame and serializeStream know versions 1 to 4");
 static_assert(kBatchSize == 1 + 1 + 6 + 3 * 4 + 2 * 8 + 4 * 4);
 size_t frameHeaderSize(uint32_t version) {
   return version >= 3 ? kFrameHeaderSize : version == 2 ? kFrameHeaderSizeV2 : kFrameHeaderSizeV1;
@@ -48,6 +48,12 @@ class Reader {
   Reader(const uint8_t* p, size_t n) : p_(p), n_(n) {}
   size_t left() const { return n_ - at_; }
   size_t at() const { return at_; }
+  const uint8_t* here() const { return p_ + at_; }
+  bool skip(size_t n) {
+    if (n > left()) return false;
+    at_ += n;
+    return true;
+  }
   template <class T>
   bool get(T& v) {
     if (left() < sizeof v) return false;
@@ -70,7 +76,7 @@ class Reader {
   size_t n_, at_ = 0;
 };
 
-bool parseFrame(Reader& r, uint32_t version, Stream& s, std::string& why) {
+bool parseFrame(Reader& r, uint32_t version, Stream& s, FrameExtras& extras, std::string& why) {
   uint32_t tag = 0, context = 0, end = 0, cleared = 0;
   uint64_t frame = 0, nb = 0, nt = 0, ns = 0, nf = 0, ni = 0;
   std::array<float, 4> clear_color{0, 0, 0, 0};
@@ -111,13 +117,15 @@ bool parseFrame(Reader& r, uint32_t version, Stream& s, std::string& why) {
   if (!r.getArray(s.states, ns)) { why = "state count larger than the file"; return false; }
   if (!r.getArray(s.data, nf)) { why = "vertex data larger than the file"; return false; }
   if (!r.getArray(s.indices, ni)) { why = "index count larger than the file"; return false; }
+  size_t used = 0;
+  if (version >= 4 && !(readFrameChunks(r.here(), r.left(), extras, used, why) && r.skip(used))) return false;
   why = validate(s);
   return why.empty();
 }
 
 }  // namespace
 
-void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t version) {
+void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t version, const FrameExtras* extras) {
   put(out, kFrameTag);
   put(out, uint64_t(s.frame));
   put(out, uint32_t(s.context));
@@ -149,10 +157,13 @@ void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t versio
   putArray(out, s.states);
   putArray(out, s.data);
   putArray(out, s.indices);
+  if (version >= 4) writeFrameChunks(extras ? *extras : FrameExtras{}, out);
 }
 
-bool parseCapture(const uint8_t* data, size_t size, std::vector<Stream>& frames, std::string& error) {
+bool parseCapture(const uint8_t* data, size_t size, std::vector<Stream>& frames, std::string& error,
+                  std::vector<FrameExtras>* extras) {
   frames.clear();
+  if (extras) extras->clear();
   Reader r(data, size);
   char magic[8];
   uint32_t version = 0, count = 0;
@@ -174,10 +185,12 @@ bool parseCapture(const uint8_t* data, size_t size, std::vector<Stream>& frames,
     return false;
   }
   frames.resize(count);
+  std::vector<FrameExtras> chunks(extras ? count : 0);
   for (uint32_t i = 0; i < count; ++i) {
     std::string why;
     const size_t at = r.at();
-    if (!parseFrame(r, version, frames[i], why)) {
+    FrameExtras dropped;
+    if (!parseFrame(r, version, frames[i], extras ? chunks[i] : dropped, why)) {
       error = "frame " + std::to_string(i) + " (byte " + std::to_string(at) + "): " + why;
       frames.clear();
       return false;
@@ -188,10 +201,12 @@ bool parseCapture(const uint8_t* data, size_t size, std::vector<Stream>& frames,
     frames.clear();
     return false;
   }
+  if (extras) *extras = std::move(chunks);
   return true;
 }
 
-bool loadCapture(const std::string& path, std::vector<Stream>& frames, std::string& error) {
+bool loadCapture(const std::string& path, std::vector<Stream>& frames, std::string& error,
+                 std::vector<FrameExtras>* extras) {
   frames.clear();
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) { error = path + ": " + std::strerror(errno); return false; }
@@ -203,7 +218,7 @@ bool loadCapture(const std::string& path, std::vector<Stream>& frames, std::stri
   std::fclose(f);
   if (bad) { error = path + ": read error"; return false; }
   std::string why;
-  if (!parseCapture(bytes.data(), bytes.size(), frames, why)) { error = path + ": " + why; return false; }
+  if (!parseCapture(bytes.data(), bytes.size(), frames, why, extras)) { error = path + ": " + why; return false; }
   return true;
 }
 
@@ -227,10 +242,10 @@ bool CaptureWriter::open(const std::string& path, std::string& error) {
   return true;
 }
 
-bool CaptureWriter::append(const Stream& s, std::string& error) {
+bool CaptureWriter::append(const Stream& s, std::string& error, const FrameExtras* extras) {
   if (!file_) { error = "capture not open"; return false; }
   buffer_.clear();
-  serializeStream(s, buffer_);
+  serializeStream(s, buffer_, kRsfVersion, extras);
   if (std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size()) {
     error = tmp_ + ": write error (disk full?)";
     abandon();

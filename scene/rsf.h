@@ -8,11 +8,12 @@
 // u64 vertex count), five u64 counts (batches, transforms, states, floats,
 // indices) and the arrays; a batch's eye space is the first byte of its
 // padding from version 3. A version 1 frame header is 60 bytes, a version 2
-// one 80, a version 3 one 108.
+// one 80, a version 3 one 108. From version 4 each frame's arrays are
+// followed by its chunk list (rsf_chunks.h: the program's own image, ...).
 //
-// The writer writes version 3. The loader reads versions 1 to 3; a version 1
+// The writer writes version 4. The loader reads versions 1 to 4; a version 1
 // frame loads with clear_color zero and cleared false, a version 1 or 2 one
-// with no draws not captured. Every count and offset
+// with no draws not captured, one before version 4 with no chunks. Every count and offset
 // is checked on load against the bytes that remain and against the stream's
 // own arrays (scene::validate), so a damaged or truncated file is refused
 // with a reason and never read out of bounds.
@@ -23,27 +24,33 @@
 #include <string>
 #include <vector>
 
+#include "scene/rsf_chunks.h"
 #include "scene/stream.h"
 
 namespace restyle::scene {
 
 // The version the writer writes; the loader also reads the older ones, from
 // kRsfOldestVersion.
-constexpr uint32_t kRsfVersion = 3;
+constexpr uint32_t kRsfVersion = 4;
 constexpr uint32_t kRsfOldestVersion = 1;
 
 // Appends the serialized form of one stream to out, in the frame layout of
 // the given version (kRsfOldestVersion..kRsfVersion; version 1 leaves out the
-// clear colour, 1 and 2 the draws not captured). Only tests and the fuzzer write old versions.
-void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t version = kRsfVersion);
+// clear colour, 1 and 2 the draws not captured, 1 to 3 the chunks). Only tests and the fuzzer write old versions.
+// extras (may be null: no chunks) are written from version 4.
+void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t version = kRsfVersion,
+                     const FrameExtras* extras = nullptr);
 
 // Parses a whole capture held in memory. On success fills frames and returns
 // true; on failure returns false with a one-line reason in error and leaves
-// frames empty. data may be null when size is 0.
-bool parseCapture(const uint8_t* data, size_t size, std::vector<Stream>& frames, std::string& error);
+// frames empty. data may be null when size is 0. extras, when not null, gets
+// each frame's chunks (one per frame; empty ones before version 4).
+bool parseCapture(const uint8_t* data, size_t size, std::vector<Stream>& frames, std::string& error,
+                  std::vector<FrameExtras>* extras = nullptr);
 
 // Reads and parses a capture file; error names the file's problem.
-bool loadCapture(const std::string& path, std::vector<Stream>& frames, std::string& error);
+bool loadCapture(const std::string& path, std::vector<Stream>& frames, std::string& error,
+                 std::vector<FrameExtras>* extras = nullptr);
 
 // Writes a capture frame by frame: open() creates PATH.tmp.PID, append() adds
 // frames, finish() fills in the frame count, flushes and renames the file to
@@ -57,7 +64,8 @@ class CaptureWriter {
   ~CaptureWriter();
 
   bool open(const std::string& path, std::string& error);
-  bool append(const Stream& s, std::string& error);
+  // extras: the frame's chunks (may be null: none).
+  bool append(const Stream& s, std::string& error, const FrameExtras* extras = nullptr);
   bool finish(std::string& error);
   void abandon();
   bool isOpen() const { return file_ != nullptr; }

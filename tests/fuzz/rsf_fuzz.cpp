@@ -40,21 +40,32 @@ size_t padAt(uint32_t version) { return version >= 3 ? 3 : 2; }
 // version 2, 108 (with the draws not captured) from version 3.
 size_t frameHeader(uint32_t version) { return version >= 3 ? 108 : version == 2 ? 80 : 60; }
 
+using restyle::scene::FrameExtras;
+
 std::vector<uint8_t> serializeCapture(const std::vector<Stream>& frames,
-                                      uint32_t version = restyle::scene::kRsfVersion) {
+                                      uint32_t version = restyle::scene::kRsfVersion,
+                                      const std::vector<FrameExtras>* extras = nullptr) {
   uint8_t header[kFileHeader] = {'R', 'E', 'S', 'T', 'Y', 'L', 'E', 0x1a};
   const uint32_t count = uint32_t(frames.size());
   std::memcpy(header + 8, &version, 4);
   std::memcpy(header + 12, &count, 4);
   std::vector<uint8_t> out(header, header + kFileHeader);
-  for (const Stream& s : frames) serializeStream(s, out, version);
+  for (size_t i = 0; i < frames.size(); ++i) serializeStream(frames[i], out, version, extras ? &(*extras)[i] : nullptr);
   return out;
 }
 
+// The bytes of a frame's chunk list (version 4 on): its count, and the image
+// chunk's header, size fields and pixels.
+size_t chunkBytes(const FrameExtras& e) {
+  return 4 + (e.image.empty() ? 0 : 16 + 12 + e.image.rgba.size());
+}
+
 // Zeroes the pad bytes of every batch of a serialized capture of frames.
-void zeroPads(std::vector<uint8_t>& bytes, const std::vector<Stream>& frames, uint32_t version) {
+void zeroPads(std::vector<uint8_t>& bytes, const std::vector<Stream>& frames, const std::vector<FrameExtras>& extras,
+              uint32_t version) {
   size_t at = kFileHeader;
-  for (const Stream& s : frames) {
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const Stream& s = frames[i];
     at += frameHeader(version);
     for (size_t b = 0; b < s.batches.size(); ++b, at += kBatchBytes) {
       if (at + kBatchBytes > bytes.size()) fail("batch table runs past the input");
@@ -63,6 +74,7 @@ void zeroPads(std::vector<uint8_t>& bytes, const std::vector<Stream>& frames, ui
     at += s.transforms.size() * sizeof(restyle::scene::Transform) +
           s.states.size() * sizeof(restyle::scene::RenderState) + s.data.size() * sizeof(float) +
           s.indices.size() * sizeof(uint32_t);
+    if (version >= 4) at += chunkBytes(extras[i]);
   }
   if (at != bytes.size()) fail("frames do not account for every byte", std::to_string(at) + " of " + std::to_string(bytes.size()));
 }
@@ -202,8 +214,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     return 0;
   }
   std::vector<Stream> frames;
+  std::vector<FrameExtras> extras;
   std::string error;
-  if (!restyle::scene::parseCapture(data, size, frames, error)) {
+  if (!restyle::scene::parseCapture(data, size, frames, error, &extras)) {
     if (error.empty()) fail("refused without a reason");
     if (!frames.empty()) fail("refused but left frames behind");
     return 0;
@@ -230,16 +243,23 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
 
   // The writer gives back the bytes that were read.
-  std::vector<uint8_t> again = serializeCapture(frames, version);
+  if (extras.size() != frames.size()) fail("not one chunk list per frame");
+  for (const FrameExtras& e : extras) {
+    if (version < 4 && !e.empty()) fail("an old frame has chunks");
+    if (!e.image.empty() && e.image.rgba.size() != size_t(e.image.width) * e.image.height * 4)
+      fail("an image's pixels do not match its size");
+  }
+  std::vector<uint8_t> again = serializeCapture(frames, version, &extras);
   std::vector<uint8_t> input(data, data + size);
-  zeroPads(input, frames, version);
+  zeroPads(input, frames, extras, version);
   if (again != input) fail("serializing the parsed frames does not give the input back");
 
   // And those bytes parse to the same frames.
   std::vector<Stream> reparsed;
-  if (!restyle::scene::parseCapture(again.data(), again.size(), reparsed, error))
+  std::vector<FrameExtras> reparsed_extras;
+  if (!restyle::scene::parseCapture(again.data(), again.size(), reparsed, error, &reparsed_extras))
     fail("the re-serialized capture is refused", error);
   if (reparsed.size() != frames.size()) fail("re-parse gives a different frame count");
-  if (serializeCapture(reparsed, version) != again) fail("re-parse does not round-trip");
+  if (serializeCapture(reparsed, version, &reparsed_extras) != again) fail("re-parse does not round-trip");
   return 0;
 }

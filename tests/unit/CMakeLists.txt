@@ -1,5 +1,6 @@
 add_executable(restyle_unit_tests
   rsf_test.cpp
+  rsf_image_test.cpp
   image_error_test.cpp
   stream_test.cpp
   gpu_test.cpp

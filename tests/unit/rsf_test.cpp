@@ -62,12 +62,13 @@ constexpr size_t kFEnd = 16, kFClearColor = 20, kFCleared = 36;
 constexpr size_t kFNotCaptured = 40;  // 5 u32 draws by reason, u64 vertices
 constexpr size_t kFCounts = 68, kFCountsV2 = 40, kFCountsV1 = 20;  // batches, transforms, states, floats, indices (u64 each)
 
-static_assert(kRsfVersion == 3, "these tests describe version 3 as the one written");
+static_assert(kRsfVersion == 4, "these tests describe version 4 as the one written");
+constexpr size_t kNoChunks = 4;  // from version 4: a frame's chunk count, 0
 
 size_t frameBytes(const Stream& s, uint32_t version = kRsfVersion) {
   return (version >= 3 ? kFrameHeader : version == 2 ? kFrameHeaderV2 : kFrameHeaderV1) + kBatchBytes * s.batches.size() +
          kTransformBytes * s.transforms.size() + kStateBytes * s.states.size() + 4 * s.data.size() +
-         4 * s.indices.size();
+         4 * s.indices.size() + (version >= 4 ? kNoChunks : 0);
 }
 
 // ---------------------------------------------------------------------------
@@ -221,7 +222,7 @@ std::vector<uint8_t> captureBytes(const std::vector<Stream>& frames, uint32_t ve
   return out;
 }
 
-// A version 1 file made by hand from a version 3 one: the version field set
+// A version 1 file made by hand from a version 3 one (captureBytes(frames, 3)): the version field set
 // to 1, each frame header's clear colour, flag and draws not captured (48
 // bytes) cut out and the batches' eye space zeroed. Does not use the
 // writer's version 1 mode, so it checks it.
@@ -233,15 +234,15 @@ std::vector<uint8_t> asVersion1(const std::vector<uint8_t>& v2, const std::vecto
   for (const Stream& s : frames) {
     const size_t start = out.size();
     out.insert(out.end(), v2.begin() + at, v2.begin() + at + kFClearColor);
-    out.insert(out.end(), v2.begin() + at + kFCounts, v2.begin() + at + frameBytes(s));
+    out.insert(out.end(), v2.begin() + at + kFCounts, v2.begin() + at + frameBytes(s, 3));
     for (size_t b = 0; b < s.batches.size(); ++b) out[start + kFrameHeaderV1 + b * kBatchBytes + 2] = 0;  // eye space
-    at += frameBytes(s);
+    at += frameBytes(s, 3);
   }
   EXPECT_EQ(at, v2.size());
   return out;
 }
 
-// A version 2 file made by hand from a version 3 one: the version field set
+// A version 2 file made by hand from a version 3 one (captureBytes(frames, 3)): the version field set
 // to 2 and each frame header's draws not captured (28 bytes) cut out.
 std::vector<uint8_t> asVersion2(const std::vector<uint8_t>& v3, const std::vector<Stream>& frames) {
   std::vector<uint8_t> out(v3.begin(), v3.begin() + kFileHeader);
@@ -251,9 +252,9 @@ std::vector<uint8_t> asVersion2(const std::vector<uint8_t>& v3, const std::vecto
   for (const Stream& s : frames) {
     const size_t start = out.size();
     out.insert(out.end(), v3.begin() + at, v3.begin() + at + kFNotCaptured);
-    out.insert(out.end(), v3.begin() + at + kFCounts, v3.begin() + at + frameBytes(s));
+    out.insert(out.end(), v3.begin() + at + kFCounts, v3.begin() + at + frameBytes(s, 3));
     for (size_t b = 0; b < s.batches.size(); ++b) out[start + kFrameHeaderV2 + b * kBatchBytes + 2] = 0;  // eye space
-    at += frameBytes(s);
+    at += frameBytes(s, 3);
   }
   EXPECT_EQ(at, v3.size());
   return out;
@@ -573,9 +574,9 @@ TEST(RsfRefuse, BadMagic) {
 
 TEST(RsfRefuse, WrongVersion) {
   std::vector<uint8_t> bytes = captureBytes(sampleFrames());
-  for (uint32_t v : {0u, 4u, 0x01000000u, 0xffffffffu}) {
+  for (uint32_t v : {0u, 5u, 0x01000000u, 0xffffffffu}) {
     poke(bytes, 8, v);
-    EXPECT_EQ(refusal(bytes), "unsupported capture version " + std::to_string(v) + " (this restyle reads 1 to 3)");
+    EXPECT_EQ(refusal(bytes), "unsupported capture version " + std::to_string(v) + " (this restyle reads 1 to 4)");
   }
 }
 
@@ -795,7 +796,7 @@ TEST(RsfRefuse, BadClearColorOrFlag) {
 
 TEST(RsfVersion2, LoadsWithNoDrawsNotCaptured) {
   const std::vector<Stream> frames = sampleFrames();
-  const std::vector<uint8_t> v2 = asVersion2(captureBytes(frames), frames);
+  const std::vector<uint8_t> v2 = asVersion2(captureBytes(frames, 3), frames);
   ASSERT_EQ(v2.size(), kFileHeader + frameBytes(frames[0], 2) + frameBytes(frames[1], 2));
   EXPECT_EQ(peek<uint64_t>(v2, kFrame0 + kFCountsV2), 3u);  // batches right after the cleared flag
   std::vector<Stream> got;
@@ -823,7 +824,7 @@ TEST(RsfVersion2, LoadsWithNoDrawsNotCaptured) {
 
 TEST(RsfVersion1, LoadsWithNoClearColor) {
   const std::vector<Stream> frames = sampleFrames();
-  const std::vector<uint8_t> v1 = asVersion1(captureBytes(frames), frames);
+  const std::vector<uint8_t> v1 = asVersion1(captureBytes(frames, 3), frames);
   ASSERT_EQ(v1.size(), kFileHeader + frameBytes(frames[0], 1) + frameBytes(frames[1], 1));
   EXPECT_EQ(peek<uint32_t>(v1, 8), 1u);
   EXPECT_EQ(peek<uint64_t>(v1, kFrame0 + kFCountsV1), 3u);  // batches right after the end reason
@@ -848,7 +849,7 @@ TEST(RsfVersion1, LoadsWithNoClearColor) {
 
 TEST_F(RsfFile, Version1FileLoadsFromDisk) {
   const std::vector<Stream> frames = sampleFrames();
-  writeAll(path("old.rsf"), asVersion1(captureBytes(frames), frames));
+  writeAll(path("old.rsf"), asVersion1(captureBytes(frames, 3), frames));
   std::vector<Stream> loaded;
   std::string error;
   ASSERT_TRUE(loadCapture(path("old.rsf"), loaded, error)) << error;
@@ -857,7 +858,7 @@ TEST_F(RsfFile, Version1FileLoadsFromDisk) {
   EXPECT_EQ(loaded[0].clear_color, (std::array<float, 4>{0, 0, 0, 0}));
   EXPECT_EQ(loaded[0].batches.size(), 3u);
   EXPECT_EQ(loaded[1].frame, frames[1].frame);
-  // Saved again, it is a version 3 file with the same frames.
+  // Saved again, it is a version 4 file with the same frames.
   ASSERT_TRUE(saveCapture(path("new.rsf"), loaded, error)) << error;
   EXPECT_EQ(peek<uint32_t>(readAll(path("new.rsf")), 8), kRsfVersion);
   std::vector<Stream> again;
@@ -867,7 +868,7 @@ TEST_F(RsfFile, Version1FileLoadsFromDisk) {
 
 TEST(RsfVersion1, EveryTruncationRefused) {
   const std::vector<Stream> frames = sampleFrames();
-  const std::vector<uint8_t> v1 = asVersion1(captureBytes(frames), frames);
+  const std::vector<uint8_t> v1 = asVersion1(captureBytes(frames, 3), frames);
   for (size_t n = 0; n < v1.size(); ++n) {
     SCOPED_TRACE("prefix of " + std::to_string(n) + " bytes");
     refusal(std::vector<uint8_t>(v1.begin(), v1.begin() + n));
@@ -877,7 +878,7 @@ TEST(RsfVersion1, EveryTruncationRefused) {
 
 TEST(RsfVersion1, CountsCheckedAtTheirVersion1Offsets) {
   const Stream e = emptyStream();
-  const std::vector<uint8_t> v1 = asVersion1(captureBytes({e}), {e});
+  const std::vector<uint8_t> v1 = asVersion1(captureBytes({e}, 3), {e});
   ASSERT_EQ(v1.size(), kFileHeader + kFrameHeaderV1);
   auto withCount = [&](size_t field, uint64_t count) {
     std::vector<uint8_t> b = v1;
@@ -900,7 +901,7 @@ TEST(RsfVersion1, FrameCountCheckedAgainstVersion1Headers) {
   // Four empty frames take 4 x 60 bytes in version 1: loadable there, while
   // the same bytes labelled version 2 cannot hold four 80-byte headers.
   const std::vector<Stream> frames(4, emptyStream());
-  const std::vector<uint8_t> v1 = asVersion1(captureBytes(frames), frames);
+  const std::vector<uint8_t> v1 = asVersion1(captureBytes(frames, 3), frames);
   ASSERT_EQ(v1.size(), kFileHeader + 4 * kFrameHeaderV1);
   std::vector<Stream> got;
   std::string error;
