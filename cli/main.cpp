@@ -40,6 +40,8 @@ constexpr const char* kVersion = "0.1.0";
 constexpr const char* kEnvironmentHelp = R"(
 The layer (librestyle.so) can also be preloaded by hand; it reads:
   RESTYLE_CAPTURE=FILE.rsf   write the captured frames to FILE.rsf
+  RESTYLE_CAPTURE_IMAGE=1    each captured frame also stores the program's own pixels,
+                             read at the frame's end (capture --with-image)
   RESTYLE_FRAMES=N           capture N frames, then stop recording (0: until exit)
   RESTYLE_SKIP=K             skip the first K frames
   RESTYLE_FINISH=auto|always|never
@@ -222,15 +224,21 @@ struct InfoOptions {
 int runInfo(const std::string& path, const InfoOptions& o) {
   using namespace restyle::scene;
   std::vector<Stream> frames;
+  std::vector<FrameExtras> extras;
   std::string error;
-  if (!loadCapture(path, frames, error)) return fail(error);
+  if (!loadCapture(path, frames, error, &extras)) return fail(error);
   // Frames are built in order with one cache, as a live program's would be.
   FrameCache cache;
   std::vector<Frame> built(frames.size());
   for (size_t i = 0; i < frames.size(); ++i) buildFrame(frames[i], o.build, built[i], &cache);
   if (o.json) {
     nlohmann::json out = {{"file", path}, {"version", kRsfVersion}, {"frames", nlohmann::json::array()}};
-    for (size_t i = 0; i < frames.size(); ++i) out["frames"].push_back(restyle::scene::frameJson(frames[i], built[i]));
+    for (size_t i = 0; i < frames.size(); ++i) {
+      nlohmann::json f = restyle::scene::frameJson(frames[i], built[i]);
+      const FrameImage& im = extras[i].image;
+      f["program_image"] = im.empty() ? nlohmann::json() : nlohmann::json{{"width", im.width}, {"height", im.height}};
+      out["frames"].push_back(std::move(f));
+    }
     std::printf("%s\n", out.dump(2).c_str());
     return 0;
   }
@@ -277,6 +285,8 @@ int runInfo(const std::string& path, const InfoOptions& o) {
       std::printf("  not captured %s (%llu vertices)\n", describeNotCaptured(s.not_captured).c_str(),
                   static_cast<unsigned long long>(s.not_captured.vertices));
     if (const std::string why = emptyReason(s); !why.empty()) std::printf("  empty       %s\n", why.c_str());
+    if (const FrameImage& im = extras[i].image; !im.empty())
+      std::printf("  image       %ux%u, the program's own (render --compare)\n", im.width, im.height);
   }
   return 0;
 }
@@ -287,6 +297,7 @@ struct CaptureOptions {
   std::string out;
   uint64_t frames = 0, skip = 0;
   bool keep_running = false;
+  bool with_image = false;
   double grace = 2.0;
 };
 
@@ -342,6 +353,7 @@ int runCapture(const CaptureOptions& o, const std::vector<std::string>& program)
   l.env.push_back({"RESTYLE_CAPTURE", out.string()});
   l.env.push_back({"RESTYLE_FRAMES", std::to_string(o.frames)});
   l.env.push_back({"RESTYLE_SKIP", std::to_string(o.skip)});
+  if (o.with_image) l.env.push_back({"RESTYLE_CAPTURE_IMAGE", "1"});
   bool ended_by_us = false;
   const int rc = supervise(l, o.keep_running, o.grace, ended_by_us);
   if (rc == 127) return rc;
@@ -523,6 +535,8 @@ int main(int argc, char** argv) {
   capture->add_option("--frames", co.frames, "Frames to capture; then the program is ended (0: until it exits)");
   capture->add_option("--skip", co.skip, "Frames to skip before capturing");
   capture->add_flag("--keep-running", co.keep_running, "Let the program run on after the capture is written");
+  capture->add_flag("--with-image", co.with_image,
+                    "Each frame also stores the program's own pixels, read at the frame's end (render --compare)");
   capture->add_option("--grace", co.grace, "Seconds between SIGTERM and SIGKILL when ending the program")
       ->check(CLI::Range(0.0, 60.0));
   capture->add_option("program", program, "PROGRAM ARGS... (after --)")->required();
@@ -551,6 +565,8 @@ has these fields (stable names; a count that was not computed is null):
   objects, object_ids        objects (split where the modelview changes) and
                              their ids, stable across frames
   cache_hits                 objects reused from earlier frames
+  program_image              {width, height} of the program's own image stored
+                             with the frame (capture --with-image), else null
   computed                   the steps computed, times_ms: step -> ms
   stream_vertices, primitives {points, lines, triangles}, sources
   {immediate, client_array, buffer_object, display_list} (batches),
@@ -579,10 +595,11 @@ has these fields (stable names; a count that was not computed is null):
   bool demo_validate = false;
   demo->add_flag("--validate", demo_validate, "Vulkan validation layers on (exit 3 on any message)");
 
-  auto* render = app.add_subcommand("render", "Draw a captured frame in a style with Vulkan and write a PNG");
+  auto* render = app.add_subcommand("render", "Draw a captured frame in a style with Vulkan and write a PNG, or measure "
+                                              "it against the program's own image (--compare)");
   restyle::cli::RenderOptions ro;
   render->add_option("file", ro.input, "FILE.rsf")->required();
-  render->add_option("-o,--output", ro.output, "The PNG to write")->required();
+  render->add_option("-o,--output", ro.output, "The PNG to write (needed unless --compare)");
   render->add_option("--style", ro.style, "A built-in style (restyle styles) or a style file (default passthrough)");
   render->add_option("--frame", ro.frame, "Which frame of the file (from 0)");
   render->add_option("--size", ro.size, "Image size WxH (default: the program's window)");
@@ -591,6 +608,16 @@ has these fields (stable names; a count that was not computed is null):
   render->add_flag("--validate", ro.validate, "Enable the Vulkan validation layers (exit 3 on any message)");
   render->add_option("--crease-deg", ro.crease_degrees, "Crease threshold in degrees (default 60)")
       ->check(CLI::Range(0.0, 180.0));
+  render->add_flag("--compare", ro.compare,
+                   "Measure the drawn frame against the program's own image stored with it (capture --with-image), "
+                   "at that image's size: PSNR, mean error, share of pixels off by more than 8/255");
+  render->add_flag("--json", ro.json, "With --compare: print the measures as one JSON object");
+  render->footer(R"(
+--compare prints one line on stdout:
+  frame K, style S, against the program's image (WxH): PSNR P dB, mean error M/255, X% of pixels off by more than 8/255
+and with --json one object {"file", "frame", "style", "width", "height",
+"psnr_db" (null when the images are equal), "mean_abs_error" (0..255, over
+R, G and B), "share_over_8" (0..1)}. Alpha is not compared.)");
 
   auto* view = app.add_subcommand("view", "Redraw a captured frame in a style as it is edited (hot reload)");
   view->footer(R"(

@@ -2,10 +2,14 @@
 // the Vulkan device, and listing what there is to draw with.
 #include "cli/render.h"
 
+#include <nlohmann/json.hpp>
+
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
+#include "scene/image_error.h"
 #include "scene/rsf.h"
 #include "styles/style.h"
 #include "vk/restyler.h"
@@ -15,9 +19,10 @@ namespace restyle::cli {
 namespace fs = std::filesystem;
 
 int loadFrameAndSettings(const std::string& input, uint64_t frame, const std::string& size, uint32_t msaa,
-                         std::vector<scene::Stream>& frames, vk::RenderSettings& settings) {
+                         std::vector<scene::Stream>& frames, vk::RenderSettings& settings,
+                         std::vector<scene::FrameExtras>* extras) {
   std::string error;
-  if (!scene::loadCapture(input, frames, error)) {
+  if (!scene::loadCapture(input, frames, error, extras)) {
     std::fprintf(stderr, "restyle: %s\n", error.c_str());
     return 2;
   }
@@ -38,10 +43,58 @@ int loadFrameAndSettings(const std::string& input, uint64_t frame, const std::st
   return 0;
 }
 
+namespace {
+
+// The program's image of frame o.frame for --compare; 0, or the exit status after saying why.
+int programImage(const RenderOptions& o, std::vector<scene::FrameExtras>& extras, scene::FrameImage& image) {
+  image = std::move(extras[o.frame].image);
+  if (image.empty()) {
+    std::fprintf(stderr, "restyle: --compare: frame %llu of %s holds no program image (restyle capture --with-image)\n",
+                 static_cast<unsigned long long>(o.frame), o.input.c_str());
+    return 2;
+  }
+  return 0;
+}
+
+void printComparison(const RenderOptions& o, const std::string& style, const scene::FrameImage& image,
+                     const scene::ImageError& e) {
+  if (o.json) {
+    // PSNR is null when the images are equal (infinite).
+    const nlohmann::json psnr = std::isinf(e.psnr_db) ? nlohmann::json() : nlohmann::json(e.psnr_db);
+    const nlohmann::json j = {{"file", o.input},         {"frame", o.frame},       {"style", style},
+                              {"width", image.width},    {"height", image.height}, {"psnr_db", psnr},
+                              {"mean_abs_error", e.mean_abs}, {"share_over_8", e.share_over_8}};
+    std::printf("%s\n", j.dump().c_str());
+    return;
+  }
+  std::printf("frame %llu, style %s, against the program's image (%ux%u): PSNR %.2f dB, mean error %.3f/255, "
+              "%.3f%% of pixels off by more than 8/255\n",
+              static_cast<unsigned long long>(o.frame), style.c_str(), image.width, image.height, e.psnr_db, e.mean_abs,
+              100.0 * e.share_over_8);
+}
+
+}  // namespace
+
 int runRender(const RenderOptions& o) {
+  if (o.output.empty() && !o.compare) {
+    std::fprintf(stderr, "restyle: render: -o OUT.png or --compare is needed\n");
+    return 2;
+  }
   std::vector<scene::Stream> frames;
+  std::vector<scene::FrameExtras> extras;
   vk::RenderSettings settings;
-  if (const int rc = loadFrameAndSettings(o.input, o.frame, o.size, o.msaa, frames, settings)) return rc;
+  if (const int rc = loadFrameAndSettings(o.input, o.frame, o.size, o.msaa, frames, settings, &extras)) return rc;
+  scene::FrameImage image;
+  if (o.compare) {
+    if (const int rc = programImage(o, extras, image)) return rc;
+    if (!o.size.empty() && (settings.width != image.width || settings.height != image.height)) {
+      std::fprintf(stderr, "restyle: --compare: --size %s differs from the program's image (%ux%u)\n", o.size.c_str(),
+                   image.width, image.height);
+      return 2;
+    }
+    settings.width = image.width;
+    settings.height = image.height;
+  }
   std::string error;
   vk::RestylerOptions ro;
   ro.device.device = o.device;
@@ -57,8 +110,6 @@ int runRender(const RenderOptions& o) {
     std::fprintf(stderr, "%s\n", error.c_str());
     return 2;
   }
-  // Earlier frames go through the builder first, so the cache is warm as in
-  // a live program.
   vk::Pixels pixels;
   vk::FrameTimes times;
   const scene::Stream& s = frames[o.frame];
@@ -68,13 +119,16 @@ int runRender(const RenderOptions& o) {
     std::fprintf(stderr, "restyle: render: %s\n", st.error().str().c_str());
     return 1;
   }
-  if (!vk::writePng(o.output, pixels, error)) {
+  if (!o.output.empty() && !vk::writePng(o.output, pixels, error)) {
     std::fprintf(stderr, "restyle: %s\n", error.c_str());
     return 1;
   }
-  std::fprintf(stderr, "restyle: %s: %ux%u, style %s on %s, build %.2f ms, draw %.2f ms\n", o.output.c_str(),
-               pixels.width, pixels.height, r.style()->name.c_str(), r.context().info().name.c_str(), times.build_ms,
-               times.render.draw_ms);
+  std::fprintf(stderr, "restyle: %s: %ux%u, style %s on %s, build %.2f ms, draw %.2f ms\n",
+               o.output.empty() ? "(not written)" : o.output.c_str(), pixels.width, pixels.height,
+               r.style()->name.c_str(), r.context().info().name.c_str(), times.build_ms, times.render.draw_ms);
+  if (o.compare)
+    printComparison(o, r.style()->name, image,
+                    scene::imageError(pixels.rgba.data(), image.rgba.data(), size_t(image.width) * image.height));
   if (o.validate && r.context().validationMessages()) {
     std::fprintf(stderr, "restyle: %u validation messages\n", r.context().validationMessages());
     return 3;

@@ -40,6 +40,7 @@ add_library(restyle_layer SHARED
   present.cpp
   inplace.cpp
   inplace_shader.cpp
+  frame_image.cpp
   overlay.cpp
   control.cpp
 )

@@ -568,8 +568,9 @@ bool showWithDrawPixels(const vk::Pixels& px, const FrameTarget& target, const C
   return true;
 }
 
-// The context's version and profile.
-Caps capsOf(const char* version) {
+}  // namespace
+
+Caps inplace::capsOf(const char* version) {
   Caps caps;
   if (std::strncmp(version, "OpenGL ES", 9) == 0) caps.es = true;
   std::sscanf(caps.es ? version + std::strcspn(version, "0123456789") : version, "%d.%d", &caps.major, &caps.minor);
@@ -583,8 +584,6 @@ Caps capsOf(const char* version) {
   }
   return caps;
 }
-
-}  // namespace
 
 bool showInplace(const vk::Pixels& px, const FrameTarget& target, std::string& error) {
   if (px.width == 0 || px.height == 0 || px.rgba.size() != size_t(px.width) * px.height * 4) {
@@ -617,7 +616,7 @@ bool showInplace(const vk::Pixels& px, const FrameTarget& target, std::string& e
     error = "no GL context is current at the end of the frame";
     return false;
   }
-  const Caps caps = capsOf(version);
+  const Caps caps = inplace::capsOf(version);
   if (caps.es || caps.core) return inplace::showWithShader(px, target, caps, pending, error);
   return showWithDrawPixels(px, target, caps, pending, error);
 }

@@ -30,6 +30,10 @@ struct Caps {
   bool at_least(int a, int b) const { return major > a || (major == a && minor >= b); }
 };
 
+// The version and profile of a context from its GL_VERSION string (asks the
+// current context for its profile mask and extensions).
+Caps capsOf(const char* version);
+
 // The program's errors pending when the frame ended (glGetError until
 // GL_NO_ERROR, at most 8: Mesa keeps one), to raise again afterwards.
 struct Pending {

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "intercept/dispatch.h"
+#include "intercept/frame_image.h"
 #include "intercept/log.h"
 #include "scene/rsf.h"
 
@@ -183,6 +184,8 @@ void initialize() {
   if (c.inert) return;
 
   if (const char* v = std::getenv("RESTYLE_CAPTURE"); v && *v) c.capture = v;
+  const char* image = std::getenv("RESTYLE_CAPTURE_IMAGE");
+  c.capture_image = image && std::strcmp(image, "1") == 0;
   c.frames = envNumber("RESTYLE_FRAMES", 0);
   c.skip = envNumber("RESTYLE_SKIP", 0);
   c.max_frame_vertices = envNumber("RESTYLE_MAX_VERTICES", c.max_frame_vertices);
@@ -417,11 +420,26 @@ void swapEndedNoFrame() {
   presentSwap(gl.config.present, currentTarget());
 }
 
+// The program's own image of a frame about to be captured (--with-image);
+// a frame whose image cannot be read is stored without one, logged once.
+void readCapturedImage(const scene::Stream& stream, scene::FrameExtras& extras) {
+  std::string why;
+  if (readFrameImage(currentTarget(), extras.image, why)) return;
+  static std::atomic<bool> logged{false};
+  if (!logged.exchange(true))
+    log("frame %llu: the program's image is not stored: %s (said once)", static_cast<unsigned long long>(stream.frame),
+        why.c_str());
+}
+
 void submitFrame(scene::Stream& stream, bool dropped) {
   Global& gl = global();
   std::lock_guard lock(gl.mutex);
   stream.frame = gl.next_frame++;
   const Config& c = gl.config;
+  scene::FrameExtras extras;
+  // Read before inplace draws over it.
+  const bool captured = !c.capture.empty() && !gl.capture_done && !dropped && stream.frame >= c.skip;
+  if (captured && c.capture_image && !gl.exiting) readCapturedImage(stream, extras);
   if (c.present.mode != PresentMode::Passthrough && !gl.exiting && !gl.capture_done && !dropped &&
       stream.frame >= c.skip) {
     gl.written = presentFrame(c.present, stream, currentTarget());
@@ -431,14 +449,14 @@ void submitFrame(scene::Stream& stream, bool dropped) {
       notify("done\n");
     }
   }
-  if (c.capture.empty() || gl.capture_done || dropped || stream.frame < c.skip) return;
+  if (!captured || gl.capture_done) return;
   std::string error;
   if (!gl.writer.isOpen() && !gl.writer.open(c.capture, error)) {
     log("cannot write the capture: %s", error.c_str());
     gl.capture_done = true;
     return;
   }
-  if (!gl.writer.append(stream, error)) {
+  if (!gl.writer.append(stream, error, &extras)) {
     log("cannot write the capture: %s", error.c_str());
     gl.capture_done = true;
     return;

@@ -17,6 +17,7 @@ struct Config {
   bool inert = false;          // a wrapper process (timeout, env, a shell): forward only
   bool record = false;         // build Streams (capture, or RESTYLE_RECORD=1)
   std::string capture;         // RESTYLE_CAPTURE: .rsf path
+  bool capture_image = false;  // RESTYLE_CAPTURE_IMAGE=1: each captured frame also stores the program's image
   uint64_t frames = 0;         // RESTYLE_FRAMES: frames to capture (0: until exit)
   uint64_t skip = 0;           // RESTYLE_SKIP: frames to skip first
   FinishMode finish = FinishMode::Auto;  // RESTYLE_FINISH: does glFinish end a frame

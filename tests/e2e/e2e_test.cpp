@@ -813,6 +813,35 @@ TEST_F(E2E, BadInputErrorsAreGLs) {
     EXPECT_NE(native.proc.out.find(line), std::string::npos) << line << "\nstdout:\n" << native.proc.out;
 }
 
+// `restyle capture --with-image` stores, with each frame, the program's own
+// pixels at the frame's end: the last one is exactly the image the program
+// writes of its buffer afterwards (top row first, RGB; alpha not compared).
+TEST_F(E2E, CaptureWithImageStoresTheProgramsPixels) {
+  const std::string rsf = tmp_.file("immediate-image.rsf");
+  const std::string ppm = tmp_.file("immediate-image.ppm");
+  const ProcResult cap = run({cliPath(), "capture", "--with-image", "-o", rsf, "--", binPath("app_immediate"), ppm},
+                             env(), kTimeout);
+  ASSERT_TRUE(cap.ok()) << cap.describe() << "\n" << cap.err;
+  EXPECT_EQ(cap.err.find("image is not stored"), std::string::npos) << cap.err;
+  std::vector<Stream> frames;
+  std::vector<scene::FrameExtras> extras;
+  std::string error;
+  ASSERT_TRUE(scene::loadCapture(rsf, frames, error, &extras)) << error;
+  ASSERT_FALSE(extras.empty());
+  const scene::FrameImage& im = extras.back().image;
+  ASSERT_EQ(im.width, 128u);
+  ASSERT_EQ(im.height, 96u);
+  std::string bytes;
+  ASSERT_TRUE(readFile(ppm, bytes));
+  const Ppm p = parsePpm(bytes);
+  ASSERT_TRUE(p.valid);
+  const size_t header = bytes.size() - size_t(p.w) * p.h * 3;
+  size_t differing = 0;
+  for (size_t i = 0; i < size_t(p.w) * p.h; ++i)
+    for (size_t c = 0; c < 3; ++c) differing += uint8_t(bytes[header + 3 * i + c]) != im.rgba[4 * i + c];
+  EXPECT_EQ(differing, 0u) << "channels that differ from the program's own image";
+}
+
 // ================================================================ GLX under Xvfb
 
 class GlxE2E : public E2E {

@@ -6,6 +6,7 @@
 //     image, one image per built-in style and the contact sheet;
 //   - passthrough fidelity: the passthrough image of the demo's frame against
 //     the demo's own OSMesa image, at MSAA 1 and 4, under stated bounds;
+//   - `restyle capture --with-image` and `restyle render --compare` on the demo;
 //   - `restyle styles`, `restyle styles --path NAME`, `restyle devices`;
 //   - error reports: style files (file:line), GLSL errors (shader:line), a
 //     frame out of range and a truncated capture (exit 2 with a reason).
@@ -27,6 +28,7 @@
 #include <tuple>
 #include <vector>
 
+#include "scene/rsf.h"
 #include "tests/e2e/process.h"
 #include "tests/vk/image_compare.h"
 #include "vk/restyler.h"
@@ -361,6 +363,64 @@ TEST_F(StylesE2E, PassthroughFidelity) {
       vk::writePng(tmp_.file(l + "-diff.png"), restyle::testing::diffImage(*c.px, own, 8), error);
     }
   }
+}
+
+// `restyle capture --with-image` on the bundled demo, then `restyle render
+// --style passthrough --compare`: the stored image of the last frame is the
+// demo's own PNG, and the measures (text and --json) are those of the
+// rendered PNG against it, with a PSNR in a sane range (25.2 dB measured on
+// 2026-12-23, lavapipe, LLVM 15.0.6, 640x480; the same frame as
+// PassthroughFidelity). A capture without images is refused with a reason.
+TEST_F(StylesE2E, CaptureWithImageAndRenderCompare) {
+  const std::string rsf = tmp_.file("demo-image.rsf"), own_png = tmp_.file("demo-own.png");
+  const ProcResult cap = restyle({"capture", "--with-image", "-o", rsf, "--", binPath("restyle-demo"), "--frames", "3",
+                                  "--out", own_png});
+  ASSERT_TRUE(cap.ok()) << cap.describe() << "\nstderr:\n" << cap.err;
+  std::vector<scene::Stream> frames;
+  std::vector<scene::FrameExtras> extras;
+  std::string error;
+  ASSERT_TRUE(scene::loadCapture(rsf, frames, error, &extras)) << error;
+  ASSERT_EQ(extras.size(), 3u);
+  vk::Pixels own;
+  ASSERT_TRUE(loadPng(own_png, own));
+  const scene::FrameImage& last = extras[2].image;
+  ASSERT_EQ(last.width, own.width);
+  ASSERT_EQ(last.height, own.height);
+  vk::Pixels stored{last.width, last.height, last.rgba};
+  for (size_t i = 3; i < stored.rgba.size(); i += 4) stored.rgba[i] = own.rgba[i];  // the demo's PNG has no alpha
+  EXPECT_EQ(stored.rgba, own.rgba) << "the stored image is not the demo's own";
+
+  const std::string drawn = tmp_.file("passthrough-compare.png");
+  const ProcResult text = restyle({"render", rsf, "--frame", "2", "--style", "passthrough", "--compare", "--validate",
+                                   "-o", drawn});
+  ASSERT_TRUE(text.ok()) << text.describe() << "\nstderr:\n" << text.err;
+  EXPECT_EQ(validationLines(text.err), "");
+  EXPECT_NE(text.out.find("against the program's image (640x480): PSNR "), std::string::npos) << text.out;
+  const ProcResult js = restyle({"render", rsf, "--frame", "2", "--style", "passthrough", "--compare", "--json"});
+  ASSERT_TRUE(js.ok()) << js.describe() << "\nstderr:\n" << js.err;
+  const nlohmann::json j = nlohmann::json::parse(js.out, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << js.out;
+  EXPECT_EQ(j["style"], "passthrough");
+  EXPECT_EQ(j["frame"], 2);
+  EXPECT_EQ(j["width"], 640);
+  ASSERT_TRUE(j["psnr_db"].is_number()) << js.out;
+  const double psnr = j["psnr_db"].get<double>();
+  EXPECT_GE(psnr, 20.0) << "passthrough is far from the demo's own image";
+  EXPECT_LE(psnr, 40.0) << "too close to be a render of the frame (compared with itself?)";
+  vk::Pixels px;
+  ASSERT_TRUE(loadPng(drawn, px));
+  const restyle::testing::ImageDifference d = restyle::testing::compareImages(px, stored, 8);
+  EXPECT_NEAR(j["mean_abs_error"].get<double>(), d.mean_abs, 1e-9);
+  EXPECT_NEAR(j["share_over_8"].get<double>(), d.share_over_8, 1e-9);
+  EXPECT_NEAR(psnr, d.psnr_db, 1e-9);
+
+  const std::string plain = tmp_.file("demo-plain.rsf");
+  ASSERT_TRUE(restyle({"capture", "-o", plain, "--", binPath("restyle-demo"), "--frames", "1", "--out",
+                       tmp_.file("plain.png")})
+                  .ok());
+  const ProcResult none = restyle({"render", plain, "--compare"});
+  EXPECT_EQ(none.exit_code, 2);
+  EXPECT_NE(none.err.find("holds no program image (restyle capture --with-image)"), std::string::npos) << none.err;
 }
 
 // ================================================================ listings
