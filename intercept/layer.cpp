@@ -174,6 +174,8 @@ void prepareChildEnvironment(Global& gl) {
 void initialize() {
   g = new Global;
   Config& c = g->config;
+  // Opened (created) here, at load, whether or not anything is logged: the
+  // e2e tests take the file's existence as proof that the layer loaded.
   if (const char* path = std::getenv("RESTYLE_LOG"); path && *path) {
     const int fd = ::open(path, O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
     if (fd >= 0) g->log_fd = fd;

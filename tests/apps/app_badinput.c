@@ -41,7 +41,10 @@
  *   (84, 20) (64, 76), glEnd   -> 1 triangle, 3 vertices, source immediate,
  *   modelview = identity (translation 0), colour (0, 1, 0, 1)
  *   frame 0 total: 0 points, 0 segments, 1 triangle, 3 vertices
- * Checkpoints after the triangle: "valid-triangle" 0x0000, "end" 0x0000.
+ * Checkpoints after the triangle: "valid-triangle" 0x0000, then
+ * glEnable(0xFFFF) leaves GL_INVALID_ENUM pending while glFinish ends the
+ * frame (what the layer does there, reading the frame's image under
+ * `restyle capture --with-image` among it, must leave it): "end" 0x0500.
  */
 #define GL_GLEXT_PROTOTYPES
 #include "common.h"
@@ -130,6 +133,7 @@ int main(int argc, char** argv) {
   glEnd();
   app_check("valid-triangle");
 
+  glEnable(0xFFFF);  /* pending at the frame's end */
   app_finish_frame();
   app_check("end");
   int rc = app_write_buffer(&app, out);

@@ -276,6 +276,12 @@ std::set<std::pair<uint32_t, uint32_t>> sourcesOfKind(const Stream& s, SourceKin
 struct AppRun {
   ProcResult proc;
   std::string ppm;
+  // Under LD_PRELOAD: whether the layer loaded (ld.so only warns when a
+  // preload fails, and the program then runs as without it), and what it
+  // logged. The layer opens RESTYLE_LOG (creating it) when it loads, in its
+  // constructor, before any GL call.
+  bool layer_loaded = false;
+  std::string layer_log;
 };
 
 class E2E : public testing::Test {
@@ -303,10 +309,18 @@ class E2E : public testing::Test {
   AppRun runApp(const std::string& app, const std::string& tag, bool preload) {
     AppRun r;
     const std::string ppm = tmp_.file(app + "-" + tag + ".ppm");
-    std::vector<EnvVar> e = preload ? env({{"LD_PRELOAD", preloadValue()}}) : env();
+    const std::string log = tmp_.file(app + "-" + tag + ".log");
+    std::vector<EnvVar> e = preload ? env({{"LD_PRELOAD", preloadValue()}, {"RESTYLE_LOG", log}}) : env();
     r.proc = run({binPath(app), ppm}, e, kTimeout);
     readFile(ppm, r.ppm);
+    r.layer_loaded = preload && readFile(log, r.layer_log);
     return r;
+  }
+
+  // Fails unless the layer loaded into the run, and logged nothing.
+  static void expectLayerLoaded(const AppRun& r, const std::string& app) {
+    EXPECT_TRUE(r.layer_loaded) << app << ": the layer did not load (no RESTYLE_LOG file); stderr:\n" << r.proc.err;
+    EXPECT_EQ(r.layer_log, "") << app << ": the layer logged in passthrough";
   }
 
   // (a) native and passthrough runs give the same image and stdout.
@@ -323,6 +337,7 @@ class E2E : public testing::Test {
 
     const AppRun pre = runApp(app, "preload", true);
     ASSERT_TRUE(pre.proc.ok()) << app << " under LD_PRELOAD: " << pre.proc.describe() << "\n" << pre.proc.err;
+    expectLayerLoaded(pre, app);
     EXPECT_TRUE(pre.ppm == native.ppm) << "image differs in passthrough: " << firstDifference(native.ppm, pre.ppm);
     EXPECT_EQ(pre.proc.out, native.proc.out) << "stdout (glGetError results) differs in passthrough";
   }
@@ -802,15 +817,38 @@ TEST_F(E2E, BadInputCapture) {
   checkInfoJson(frames);
 }
 
-// The error codes the program sees are GL's, with or without the layer.
+// The error codes the program sees are GL's, with or without the layer: run
+// natively, under the layer in passthrough and under `restyle capture
+// --with-image` (which reads the frame's image at its glFinish, while the
+// program has GL_INVALID_ENUM pending: "end" must still see it).
 TEST_F(E2E, BadInputErrorsAreGLs) {
+  const std::vector<std::string> lines = {
+      "glGetError begin-bad-mode: 0x0500", "glGetError end-after-bad-begin: 0x0502",
+      "glGetError drawarrays-negative: 0x0501", "glGetError push-overflow: 0x0503",
+      "glGetError pop-back: 0x0000", "glGetError pop-underflow: 0x0504",
+      "glGetError valid-triangle: 0x0000", "glGetError end: 0x0500"};
   const AppRun native = runApp("app_badinput", "errors", false);
   ASSERT_TRUE(native.proc.ok()) << native.proc.describe();
-  for (const char* line : {"glGetError begin-bad-mode: 0x0500", "glGetError end-after-bad-begin: 0x0502",
-                           "glGetError drawarrays-negative: 0x0501", "glGetError push-overflow: 0x0503",
-                           "glGetError pop-back: 0x0000", "glGetError pop-underflow: 0x0504",
-                           "glGetError valid-triangle: 0x0000"})
+  for (const std::string& line : lines)
     EXPECT_NE(native.proc.out.find(line), std::string::npos) << line << "\nstdout:\n" << native.proc.out;
+
+  const AppRun pre = runApp("app_badinput", "errors-preload", true);
+  ASSERT_TRUE(pre.proc.ok()) << pre.proc.describe() << "\n" << pre.proc.err;
+  expectLayerLoaded(pre, "app_badinput");
+  EXPECT_EQ(pre.proc.out, native.proc.out) << "the errors differ under the layer";
+
+  const std::string rsf = tmp_.file("badinput-image.rsf");
+  const ProcResult cap = run({cliPath(), "capture", "--with-image", "-o", rsf, "--", binPath("app_badinput"),
+                              tmp_.file("badinput-image.ppm")},
+                             env(), kTimeout);
+  ASSERT_TRUE(cap.ok()) << cap.describe() << "\n" << cap.err;
+  EXPECT_TRUE(linesInOrder(native.proc.out, cap.out)) << "native:\n" << native.proc.out << "capture:\n" << cap.out;
+  std::vector<Stream> frames;
+  std::vector<scene::FrameExtras> extras;
+  std::string error;
+  ASSERT_TRUE(scene::loadCapture(rsf, frames, error, &extras)) << error;
+  ASSERT_EQ(extras.size(), 1u);
+  EXPECT_EQ(extras[0].image.width, 128u) << "the frame's image was read";
 }
 
 // `restyle capture --with-image` stores, with each frame, the program's own
