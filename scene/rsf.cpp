@@ -39,7 +39,8 @@ size_t frameHeaderSize(uint32_t version) {
   return version >= 3 ? kFrameHeaderSize : version == 2 ? kFrameHeaderSizeV2 : kFrameHeaderSizeV1;
 }
 
-bool parseFrame(Reader& r, uint32_t version, Stream& s, rsf::TexelTable& texels, std::string& why) {
+bool parseFrame(Reader& r, uint32_t version, Stream& s, rsf::TexelTable& texels, FrameExtras& extras,
+                std::string& why) {
   uint32_t tag = 0, context = 0, end = 0, cleared = 0;
   uint64_t frame = 0, nb = 0, nt = 0, ns = 0, nf = 0, ni = 0;
   std::array<float, 4> clear_color{0, 0, 0, 0};
@@ -84,17 +85,15 @@ bool parseFrame(Reader& r, uint32_t version, Stream& s, rsf::TexelTable& texels,
   if (!r.getArray(s.data, nf)) { why = "vertex data larger than the file"; return false; }
   if (!r.getArray(s.indices, ni)) { why = "index count larger than the file"; return false; }
   if (version >= 4 && !rsf::getTextures(r, s, texels, why)) return false;
+  size_t used = 0;
+  if (version >= 4 && !(readFrameChunks(r.here(), r.left(), extras, used, why) && r.skip(used))) return false;
   why = validate(s);
   return why.empty();
 }
 
 }  // namespace
 
-void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t version) {
-  serializeStream(s, out, version, nullptr);
-}
-
-void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t version,
+void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t version, const FrameExtras* extras,
                      std::unordered_set<uint64_t>* texels_written) {
   put(out, kFrameTag);
   put(out, uint64_t(s.frame));
@@ -135,10 +134,13 @@ void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t versio
   putArray(out, s.data);
   putArray(out, s.indices);
   if (version >= 4) rsf::putTextures(s, out, texels_written);
+  if (version >= 4) writeFrameChunks(extras ? *extras : FrameExtras{}, out);
 }
 
-bool parseCapture(const uint8_t* data, size_t size, std::vector<Stream>& frames, std::string& error) {
+bool parseCapture(const uint8_t* data, size_t size, std::vector<Stream>& frames, std::string& error,
+                  std::vector<FrameExtras>* extras) {
   frames.clear();
+  if (extras) extras->clear();
   Reader r(data, size);
   char magic[8];
   uint32_t version = 0, count = 0;
@@ -161,10 +163,12 @@ bool parseCapture(const uint8_t* data, size_t size, std::vector<Stream>& frames,
   }
   frames.resize(count);
   rsf::TexelTable texels;
+  std::vector<FrameExtras> chunks(extras ? count : 0);
   for (uint32_t i = 0; i < count; ++i) {
     std::string why;
     const size_t at = r.at();
-    if (!parseFrame(r, version, frames[i], texels, why)) {
+    FrameExtras dropped;
+    if (!parseFrame(r, version, frames[i], texels, extras ? chunks[i] : dropped, why)) {
       error = "frame " + std::to_string(i) + " (byte " + std::to_string(at) + "): " + why;
       frames.clear();
       return false;
@@ -175,10 +179,12 @@ bool parseCapture(const uint8_t* data, size_t size, std::vector<Stream>& frames,
     frames.clear();
     return false;
   }
+  if (extras) *extras = std::move(chunks);
   return true;
 }
 
-bool loadCapture(const std::string& path, std::vector<Stream>& frames, std::string& error) {
+bool loadCapture(const std::string& path, std::vector<Stream>& frames, std::string& error,
+                 std::vector<FrameExtras>* extras) {
   frames.clear();
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) { error = path + ": " + std::strerror(errno); return false; }
@@ -190,7 +196,7 @@ bool loadCapture(const std::string& path, std::vector<Stream>& frames, std::stri
   std::fclose(f);
   if (bad) { error = path + ": read error"; return false; }
   std::string why;
-  if (!parseCapture(bytes.data(), bytes.size(), frames, why)) { error = path + ": " + why; return false; }
+  if (!parseCapture(bytes.data(), bytes.size(), frames, why, extras)) { error = path + ": " + why; return false; }
   return true;
 }
 
@@ -215,10 +221,10 @@ bool CaptureWriter::open(const std::string& path, std::string& error) {
   return true;
 }
 
-bool CaptureWriter::append(const Stream& s, std::string& error) {
+bool CaptureWriter::append(const Stream& s, std::string& error, const FrameExtras* extras) {
   if (!file_) { error = "capture not open"; return false; }
   buffer_.clear();
-  serializeStream(s, buffer_, kRsfVersion, &texels_written_);
+  serializeStream(s, buffer_, kRsfVersion, extras, &texels_written_);
   if (std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size()) {
     error = tmp_ + ": write error (disk full?)";
     abandon();

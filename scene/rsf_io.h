@@ -60,7 +60,11 @@ class Reader {
     return true;
   }
   const uint8_t* here() const { return p_ + at_; }
-  void skip(size_t n) { at_ += n; }
+  bool skip(size_t n) {
+    if (n > left()) return false;
+    at_ += n;
+    return true;
+  }
 
  private:
   const uint8_t* p_;

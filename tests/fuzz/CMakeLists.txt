@@ -39,7 +39,8 @@ if(RESTYLE_FUZZ)
   # The scene sources are compiled into the fuzzer itself (not taken from
   # restyle_scene) so that libFuzzer's coverage instrumentation covers the
   # reader, not only this harness.
-  add_executable(rsf_fuzz rsf_fuzz.cpp ${CMAKE_SOURCE_DIR}/scene/stream.cpp ${CMAKE_SOURCE_DIR}/scene/rsf.cpp)
+  add_executable(rsf_fuzz rsf_fuzz.cpp ${CMAKE_SOURCE_DIR}/scene/stream.cpp ${CMAKE_SOURCE_DIR}/scene/rsf.cpp
+    ${CMAKE_SOURCE_DIR}/scene/rsf_textures.cpp ${CMAKE_SOURCE_DIR}/scene/rsf_chunks.cpp ${CMAKE_SOURCE_DIR}/scene/rsf_image.cpp)
   target_link_libraries(rsf_fuzz PRIVATE restyle_fuzzer)
 
   # The builder fuzzer compiles every source of restyle_scene itself, for the same reason.

@@ -63,12 +63,13 @@ constexpr size_t kFNotCaptured = 40;  // 5 u32 draws by reason, u64 vertices
 constexpr size_t kFCounts = 68, kFCountsV2 = 40, kFCountsV1 = 20;  // batches, transforms, states, floats, indices (u64 each)
 
 static_assert(kRsfVersion == 4, "these tests describe version 4 as the one written");
+constexpr size_t kNoChunks = 4;  // from version 4: a frame's chunk count, 0
 
-// A frame without textures (version 4 adds their count, 8 bytes).
+// A frame without textures or chunks (version 4 adds their counts, 8 and 4 bytes).
 size_t frameBytes(const Stream& s, uint32_t version = kRsfVersion) {
   return (version >= 3 ? kFrameHeader : version == 2 ? kFrameHeaderV2 : kFrameHeaderV1) + kBatchBytes * s.batches.size() +
          kTransformBytes * s.transforms.size() + (version >= 4 ? kStateBytes : kRenderStateSizeV3) * s.states.size() +
-         4 * s.data.size() + 4 * s.indices.size() + (version >= 4 ? 8 : 0);
+         4 * s.data.size() + 4 * s.indices.size() + (version >= 4 ? 8 + kNoChunks : 0);
 }
 
 // ---------------------------------------------------------------------------
@@ -222,7 +223,7 @@ std::vector<uint8_t> captureBytes(const std::vector<Stream>& frames, uint32_t ve
   return out;
 }
 
-// A version 1 file made by hand from a version 3 one: the version field set
+// A version 1 file made by hand from a version 3 one (captureBytes(frames, 3)): the version field set
 // to 1, each frame header's clear colour, flag and draws not captured (48
 // bytes) cut out and the batches' eye space zeroed. Does not use the
 // writer's version 1 mode, so it checks it.
@@ -242,7 +243,7 @@ std::vector<uint8_t> asVersion1(const std::vector<uint8_t>& v2, const std::vecto
   return out;
 }
 
-// A version 2 file made by hand from a version 3 one: the version field set
+// A version 2 file made by hand from a version 3 one (captureBytes(frames, 3)): the version field set
 // to 2 and each frame header's draws not captured (28 bytes) cut out.
 std::vector<uint8_t> asVersion2(const std::vector<uint8_t>& v3, const std::vector<Stream>& frames) {
   std::vector<uint8_t> out(v3.begin(), v3.begin() + kFileHeader);
@@ -860,7 +861,7 @@ TEST_F(RsfFile, Version1FileLoadsFromDisk) {
   EXPECT_EQ(loaded[0].clear_color, (std::array<float, 4>{0, 0, 0, 0}));
   EXPECT_EQ(loaded[0].batches.size(), 3u);
   EXPECT_EQ(loaded[1].frame, frames[1].frame);
-  // Saved again, it is a version 3 file with the same frames.
+  // Saved again, it is a version 4 file with the same frames.
   ASSERT_TRUE(saveCapture(path("new.rsf"), loaded, error)) << error;
   EXPECT_EQ(peek<uint32_t>(readAll(path("new.rsf")), 8), kRsfVersion);
   std::vector<Stream> again;
@@ -1053,9 +1054,9 @@ TEST(RsfVersion4, TexturesAndFragmentStateRoundTrip) {
   ASSERT_EQ(validate(b), "");
   std::vector<uint8_t> out;
   std::unordered_set<uint64_t> written;
-  serializeStream(a, out, kRsfVersion, &written);
+  serializeStream(a, out, kRsfVersion, nullptr, &written);
   const size_t first = out.size();
-  serializeStream(b, out, kRsfVersion, &written);
+  serializeStream(b, out, kRsfVersion, nullptr, &written);
   // The second frame holds the texels of version 12 only.
   EXPECT_EQ(out.size() - first, frameBytes(b) + 2 * (4 + 8 + 7 * 4 + 1) + 2 * 2 * 4);
   std::vector<uint8_t> file(kFileHeader);
