@@ -40,6 +40,12 @@ restyle_e2e_test(restyle_e2e_tests TIMEOUT 180 SOURCES e2e_test.cpp
   DEPENDS app_textured app_immediate app_lists app_arrays app_interleaved app_vbo app_twocontexts app_procaddress app_badinput app_glx)
 target_compile_definitions(restyle_e2e_tests PRIVATE RESTYLE_LIB_DIR="${CMAKE_BINARY_DIR}/lib")
 
+# The program's textures (textures_e2e_test.cpp): app_textured captured with
+# --with-image, its textures' texels, versions and formats checked, and
+# passthrough against the program's own image.
+restyle_e2e_test(restyle_textures_e2e_tests TIMEOUT 120 SOURCES textures_e2e_test.cpp
+  LIBS restyle_scene nlohmann_json::nlohmann_json DEPENDS app_textured)
+
 # The drawing side of the CLI, end to end: `restyle run --present headless`
 # on glxgears under Xvfb, `restyle demo` (every style, the contact sheet),
 # passthrough fidelity against the demo's own OSMesa image, the listings
