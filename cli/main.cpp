@@ -607,7 +607,7 @@ has these fields (stable names; a count that was not computed is null):
                                               "it against the program's own image (--compare)");
   restyle::cli::RenderOptions ro;
   render->add_option("file", ro.input, "FILE.rsf")->required();
-  render->add_option("-o,--output", ro.output, "The PNG to write (needed unless --compare)");
+  render->add_option("-o,--output", ro.output, "The PNG to write (needed unless --compare or --program-image)");
   render->add_option("--style", ro.style, "A built-in style (restyle styles) or a style file (default passthrough)");
   render->add_option("--frame", ro.frame, "Which frame of the file (from 0)");
   render->add_option("--size", ro.size, "Image size WxH (default: the program's window)");
@@ -620,6 +620,8 @@ has these fields (stable names; a count that was not computed is null):
                    "Measure the drawn frame against the program's own image stored with it (capture --with-image), "
                    "at that image's size: PSNR, mean error, share of pixels off by more than 8/255");
   render->add_flag("--json", ro.json, "With --compare: print the measures as one JSON object");
+  render->add_option("--program-image", ro.program_image,
+                     "Write the program's own image stored with the frame (capture --with-image) as PNG");
   render->footer(R"(
 --compare prints one line on stdout:
   frame K, style S, against the program's image (WxH): PSNR P dB, mean error M/255, X% of pixels off by more than 8/255

@@ -45,11 +45,11 @@ int loadFrameAndSettings(const std::string& input, uint64_t frame, const std::st
 
 namespace {
 
-// The program's image of frame o.frame for --compare; 0, or the exit status after saying why.
+// The program's image of frame o.frame for --compare and --program-image; 0, or the exit status after saying why.
 int programImage(const RenderOptions& o, std::vector<scene::FrameExtras>& extras, scene::FrameImage& image) {
   image = std::move(extras[o.frame].image);
   if (image.empty()) {
-    std::fprintf(stderr, "restyle: --compare: frame %llu of %s holds no program image (restyle capture --with-image)\n",
+    std::fprintf(stderr, "restyle: frame %llu of %s holds no program image (restyle capture --with-image)\n",
                  static_cast<unsigned long long>(o.frame), o.input.c_str());
     return 2;
   }
@@ -76,8 +76,8 @@ void printComparison(const RenderOptions& o, const std::string& style, const sce
 }  // namespace
 
 int runRender(const RenderOptions& o) {
-  if (o.output.empty() && !o.compare) {
-    std::fprintf(stderr, "restyle: render: -o OUT.png or --compare is needed\n");
+  if (o.output.empty() && !o.compare && o.program_image.empty()) {
+    std::fprintf(stderr, "restyle: render: -o OUT.png, --compare or --program-image is needed\n");
     return 2;
   }
   std::vector<scene::Stream> frames;
@@ -85,8 +85,22 @@ int runRender(const RenderOptions& o) {
   vk::RenderSettings settings;
   if (const int rc = loadFrameAndSettings(o.input, o.frame, o.size, o.msaa, frames, settings, &extras)) return rc;
   scene::FrameImage image;
-  if (o.compare) {
+  if (o.compare || !o.program_image.empty()) {
     if (const int rc = programImage(o, extras, image)) return rc;
+  }
+  if (!o.program_image.empty()) {
+    vk::Pixels own;
+    own.width = image.width;
+    own.height = image.height;
+    own.rgba = image.rgba;
+    std::string error;
+    if (!vk::writePng(o.program_image, own, error)) {
+      std::fprintf(stderr, "restyle: %s\n", error.c_str());
+      return 1;
+    }
+    if (o.output.empty() && !o.compare) return 0;
+  }
+  if (o.compare) {
     if (!o.size.empty() && (settings.width != image.width || settings.height != image.height)) {
       std::fprintf(stderr, "restyle: --compare: --size %s differs from the program's image (%ux%u)\n", o.size.c_str(),
                    image.width, image.height);

@@ -19,6 +19,7 @@ struct RenderOptions {
   double crease_degrees = 60.0;
   bool compare = false;  // --compare: measure against the frame's stored program image
   bool json = false;     // --json: the measures as one JSON object
+  std::string program_image;  // --program-image: write the frame's stored program image as PNG
 };
 
 // What render and view start from: the capture's frames (frame < their

@@ -294,7 +294,7 @@ void Context::execute(Op op, const uint32_t* a, uint32_t n) {
       }
       break;
     case Op::TexEnvColor:
-      if (active_texture_ == 0) {
+      if (active_texture_ < scene::kMaxTexUnits) {
         for (int i = 0; i < 4; ++i) state_.texture_env_color[size_t(i)] = clampColor(flt(a[i]));
         state_dirty_ = true;
       }
@@ -314,6 +314,8 @@ void Context::execute(Op op, const uint32_t* a, uint32_t n) {
     case Op::Clear:
       // Other bits are GL_INVALID_VALUE: nothing is cleared.
       if (a[0] & ~(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT | GL_ACCUM_BUFFER_BIT)) break;
+      // A depth clear after the frame's first batches starts a new depth layer.
+      if ((a[0] & GL_DEPTH_BUFFER_BIT) && !stream_.batches.empty() && layer_ < 0xffff) ++layer_;
       // The frame's background: the colour of its first colour clear.
       if ((a[0] & GL_COLOR_BUFFER_BIT) && !stream_.cleared && recording()) {
         stream_.clear_color = clear_color_;
@@ -957,7 +959,7 @@ float* Context::emitSpace(scene::Primitive prim, uint32_t attribs, uint32_t nver
   const bool merge = last && !captured_transform_ && last->primitive == prim && last->attribs == attribs &&
                      last->source == source &&
                      last->eye_space == captured_eye_space_ &&
-                     last->transform == transform_index_ && last->state == state_index_ &&
+                     last->transform == transform_index_ && last->state == state_index_ && last->layer == layer_ &&
                      uint64_t(last->vertex_count) + nverts < (1ull << 31);
   const uint32_t base = merge ? last->vertex_count : 0;
   if (!merge) {
@@ -970,6 +972,7 @@ float* Context::emitSpace(scene::Primitive prim, uint32_t attribs, uint32_t nver
     b.state = state_index_;
     b.source = source;
     b.eye_space = captured_eye_space_;
+    b.layer = layer_;
     stream_.batches.push_back(b);
     last = &stream_.batches.back();
   }
@@ -1018,6 +1021,7 @@ void Context::endFrame(scene::FrameEnd reason, bool always) {
   transform_dirty_ = state_dirty_ = true;
   frame_dropped_ = false;
   frame_vertices_ = 0;
+  layer_ = 0;
 }
 
 }  // namespace restyle::intercept

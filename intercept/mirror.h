@@ -290,6 +290,7 @@ class Context {
   std::array<int32_t, 4> viewport_{0, 0, 0, 0};
   std::array<float, 2> depth_range_{0, 1};
   uint32_t active_texture_ = 0;
+  uint16_t layer_ = 0;  // the frame's depth clears since its first batch (Batch::layer)
   std::array<float, 4> clear_color_{0, 0, 0, 0};  // glClearColor, clamped; GL's default
   ClientState client_;
   VertexStage vertex_stage_;

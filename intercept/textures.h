@@ -5,7 +5,7 @@
 // copies from the framebuffer, pixel unpack buffers, the unpack state,
 // generated mipmaps). The hooks of those calls only mark the texture bound
 // there as changed; at the end of a frame, each texture the frame's states
-// sample on unit 0 that changed since it was last read is read back once,
+// sample (scene::stateTextureUnit) that changed since it was last read is read back once,
 // level 0 as RGBA8 (glGetTexImage, apitrace's way of dumping textures),
 // with its base internal format and sampling parameters. So a texture costs
 // one read per content, and only when a styled frame uses it; unchanged

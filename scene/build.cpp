@@ -570,8 +570,10 @@ void buildFrame(const Stream& s, const BuildOptions& options, Frame& f, FrameCac
           out.color = uint32_t(colors.size());
           colors.push_back({d[lay.color], d[lay.color + 1], d[lay.color + 2], d[lay.color + 3]});
         }
-        if (lay.texcoord[0] >= 0) {
-          const float* t = d + lay.texcoord[0];
+        // The coordinates of the unit whose texture a style samples.
+        const int32_t tc = lay.texcoord[stateTextureUnit(s.states[bt.state])];
+        if (tc >= 0) {
+          const float* t = d + tc;
           out.texcoord = uint32_t(texcoords.size());
           texcoords.push_back({t[0], t[1], t[2], t[3]});
         }

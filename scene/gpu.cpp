@@ -289,6 +289,24 @@ void buildGpuBuffers(const Stream& s, const Frame& f, GpuBuffers& out) {
     out.states[i].texture.x = slot;
     out.states[i].texture.z = slot ? textureBaseCode(s.textures[slot - 1].base_format) : RS_BASE_RGBA;
   }
+  programRuns(out.triangles, 3, s, out, out.triangle_runs);
+  programRuns(out.points, 1, s, out, out.point_runs);
+}
+
+void programRuns(const std::vector<uint32_t>& indices, uint32_t per, const Stream& s, const GpuBuffers& g,
+                 std::vector<GpuBuffers::Run>& runs) {
+  runs.clear();
+  for (size_t i = 0; i + per <= indices.size(); i += per) {
+    const uint32_t batch = g.vertices[indices[i]].info.x;
+    const uint32_t state = batch < g.batches.size() ? g.batches[batch].info.x : 0;
+    const gpu::RsState* st = state < g.states.size() ? &g.states[state] : nullptr;
+    const uint32_t slot = st ? st->texture.x : 0;
+    const uint32_t bits = st ? (st->flags.w & 7u) | ((st->flags.x & RS_ENABLE_DEPTH_TEST) ? 8u : 0u) : 9u;
+    const uint32_t layer = batch < s.batches.size() ? s.batches[batch].layer : 0;
+    if (!runs.empty() && runs.back().slot == slot && runs.back().state == bits && runs.back().layer == layer)
+      runs.back().count += per;
+    else runs.push_back({uint32_t(i), per, slot, bits, layer});
+  }
 }
 
 uint32_t textureSlot(const Stream& s, const RenderState& r) {
@@ -311,6 +329,18 @@ uint32_t textureEnvCode(uint32_t mode) {
     case 0x0104: return RS_ENV_ADD;
     default: return RS_ENV_MODULATE;
   }
+}
+
+// The blending a style can reproduce for glBlendFunc(src, dst): 1 alpha
+// (SRC_ALPHA or ONE over ONE_MINUS_SRC_ALPHA), 2 add (dst ONE), 3 multiply
+// (DST_COLOR or ZERO over ZERO or SRC_COLOR), else alpha, the most common;
+// 0 for (ONE, ZERO), no blending.
+uint32_t blendKind(uint32_t src, uint32_t dst) {
+  constexpr uint32_t kZero = 0, kOne = 1, kSrcColor = 0x0300, kDstColor = 0x0306;
+  if (src == kOne && dst == kZero) return 0;
+  if (dst == kOne) return 2;
+  if ((src == kDstColor && (dst == kZero || dst == kSrcColor)) || (src == kZero && dst == kSrcColor)) return 3;
+  return 1;
 }
 
 }  // namespace
@@ -360,7 +390,8 @@ gpu::RsState gpuStateOf(const RenderState& r) {
   }
   g.light_model_ambient = v4(r.light_model_ambient);
   g.sizes = {r.line_width, r.point_size, 0, 0};
-  g.texture = {0, textureEnvCode(r.texture_env_mode[0]), 0,
+  g.flags.w = (r.depth_mask ? 1u : 0u) | (r.enables & kEnableBlend ? blendKind(r.blend_src, r.blend_dst) << 1 : 0u);
+  g.texture = {0, textureEnvCode(r.texture_env_mode[stateTextureUnit(r)]), 0,
                (r.enables & kEnableAlphaTest) && r.alpha_func >= 0x0200 && r.alpha_func <= 0x0207 ? r.alpha_func - 0x0200
                                                                                                     : 7u};
   g.texture_env_color = v4(r.texture_env_color);

@@ -84,6 +84,8 @@ nlohmann::json frameJson(const Stream& s, const Frame& f, bool with_stream) {
                        {"attribs", b.attribs},
                        {"transform", b.transform},
                        {"state", b.state},
+                       {"texture", b.state < s.states.size() ? stateTexture(s.states[b.state]) : 0u},
+                       {"texture_unit", b.state < s.states.size() ? stateTextureUnit(s.states[b.state]) : 0u},
                        {"source", {{"kind", sourceKindName(b.source.kind)}, {"id", b.source.id}, {"version", b.source.version}}}});
   }
   nlohmann::json modelviews = nlohmann::json::array();

@@ -76,6 +76,7 @@ bool parseFrame(Reader& r, uint32_t version, Stream& s, rsf::TexelTable& texels,
     b.primitive = Primitive(prim);
     b.source.kind = SourceKind(kind);
     b.eye_space = version >= 3 ? EyeSpace(pad[0]) : EyeSpace::FixedFunction;
+    b.layer = version >= 4 ? uint16_t(pad[1] | pad[2] << 8) : 0;  // version 4: pad[1..2] is the depth layer
   }
   if (!r.getArray(s.transforms, nt)) { why = "transform count larger than the file"; return false; }
   if (!(version >= 4 ? r.getArray(s.states, ns) : r.getPrefixes(s.states, ns, kRenderStateSizeV3))) {
@@ -115,7 +116,8 @@ void serializeStream(const Stream& s, std::vector<uint8_t>& out, uint32_t versio
   for (const Batch& b : s.batches) {
     put(out, uint8_t(b.primitive));
     put(out, uint8_t(b.source.kind));
-    const uint8_t pad[6] = {uint8_t(version >= 3 ? uint8_t(b.eye_space) : 0), 0, 0, 0, 0, 0};
+    const uint8_t layer_lo = version >= 4 ? uint8_t(b.layer & 0xff) : 0, layer_hi = version >= 4 ? uint8_t(b.layer >> 8) : 0;
+    const uint8_t pad[6] = {uint8_t(version >= 3 ? uint8_t(b.eye_space) : 0), layer_lo, layer_hi, 0, 0, 0};
     put(out, pad);
     put(out, b.attribs); put(out, b.vertex_count); put(out, b.index_count);
     put(out, b.data_offset); put(out, b.index_offset);

@@ -55,7 +55,16 @@ std::string textureFormatName(uint32_t f) {
   }
 }
 
-uint32_t stateTexture(const RenderState& r) { return (r.texture_enables[0] & 2u) ? r.texture_2d[0] : 0u; }
+uint32_t stateTextureUnit(const RenderState& r) {
+  for (uint32_t u = 0; u < kMaxTexUnits; ++u)
+    if ((r.texture_enables[u] & 2u) && r.texture_2d[u]) return u;
+  return 0;
+}
+
+uint32_t stateTexture(const RenderState& r) {
+  const uint32_t u = stateTextureUnit(r);
+  return (r.texture_enables[u] & 2u) ? r.texture_2d[u] : 0u;
+}
 
 size_t Stream::vertexCount() const {
   size_t n = 0;

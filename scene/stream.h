@@ -136,7 +136,7 @@ struct RenderState {
   // From rsf version 4 (older files load these as GL's defaults).
   std::array<uint32_t, kMaxTexUnits> texture_env_mode{0x2100, 0x2100, 0x2100, 0x2100,
                                                       0x2100, 0x2100, 0x2100, 0x2100};  // GL_MODULATE
-  std::array<float, 4> texture_env_color{0, 0, 0, 0};  // unit 0's GL_TEXTURE_ENV_COLOR (for GL_BLEND)
+  std::array<float, 4> texture_env_color{0, 0, 0, 0};  // GL_TEXTURE_ENV_COLOR (for GL_BLEND) of the last unit it was set on
   uint32_t alpha_func = 0x0207;                         // GL_ALWAYS
   float alpha_ref = 0;
   bool operator==(const RenderState&) const = default;
@@ -145,7 +145,7 @@ struct RenderState {
 constexpr size_t kRenderStateSizeV3 = 1084;
 
 // A texture a frame's batches sample (bound to GL_TEXTURE_2D on an enabled
-// unit), as the program's GL holds it at the frame's end: level 0 read back
+// unit: stateTextureUnit), as the program's GL holds it at the frame's end: level 0 read back
 // as RGBA8 (GL converts from whatever the program uploaded), its base
 // internal format (texture environments depend on it) and sampling
 // parameters. `version` is unique to one content of one texture within a
@@ -166,8 +166,12 @@ struct ProgramTexture {
            wrap_t == o.wrap_t && (rgba == o.rgba || (rgba && o.rgba && *rgba == *o.rgba));
   }
 };
-// The texture a state samples on unit 0 (GL_TEXTURE_2D enabled, a texture
-// bound), or 0.
+// The texture unit whose texture a styled frame samples for a state: the
+// lowest with GL_TEXTURE_2D enabled and a texture bound (programs keep
+// shadow or light maps on other units, often the lower ones, enabled only
+// where they draw them), else 0.
+uint32_t stateTextureUnit(const RenderState& r);
+// The texture bound on that unit, or 0 (none enabled).
 uint32_t stateTexture(const RenderState& r);
 // "rgba", "rgb", "alpha", "luminance", "luminance_alpha", "intensity", "red", "rg" (else "0x....").
 std::string textureFormatName(uint32_t base_format);
@@ -198,6 +202,9 @@ struct Batch {
   uint32_t state = 0;      // index into Stream::states
   Source source;
   EyeSpace eye_space = EyeSpace::FixedFunction;
+  // The depth layer: how many times the program cleared the depth buffer
+  // during the frame before this batch (from rsf version 4; 0 before).
+  uint16_t layer = 0;
 };
 
 // Why a frame ended.

@@ -49,7 +49,7 @@ struct RsVertex {
   vec4 normal;    // xyz: normal in object space (RsBatch.normal_to_eye takes it to the unit eye-space
                   // normal: the program's, else smooth/face); w: 1 when given by the program
   vec4 color;     // RGBA; (1, 1, 1, 1) when the program gave none
-  vec4 texcoord;  // unit 0
+  vec4 texcoord;  // of the batch's texture unit (scene::stateTextureUnit), else unit 0
   uvec4 info;     // x: batch, y: object, z: location, w: 0
 };
 
@@ -114,7 +114,7 @@ struct RsMaterial {
 // with a style's own (at most 7) and its G-buffer, within the 32 samplers per stage
 // Vulkan guarantees and lavapipe gives.
 #define RS_PROGRAM_TEXTURES 24u
-// RsState.texture.y: unit 0's texture environment; .z: the texture's base format.
+// RsState.texture.y: the texture unit's environment; .z: the texture's base format.
 #define RS_ENV_MODULATE 0u
 #define RS_ENV_REPLACE 1u
 #define RS_ENV_DECAL 2u
@@ -128,11 +128,12 @@ struct RsMaterial {
 #define RS_BASE_INTENSITY 5u
 
 struct RsState {
-  uvec4 flags;               // x: RS_ENABLE_* bits, y: enabled lights (bit i), z: RS_STATE_* bits, w: 0
+  uvec4 flags;               // x: RS_ENABLE_* bits, y: enabled lights (bit i), z: RS_STATE_* bits,
+                             // w: bit 0 glDepthMask, bits 1-2 the blending (0 none, 1 alpha, 2 add, 3 multiply)
   uvec4 color_material;      // x: RS_CM_* bits (0 when colour material is off)
   vec4 light_model_ambient;
   vec4 sizes;                // x: glLineWidth, y: glPointSize (GL window pixels)
-  uvec4 texture;             // x: unit 0's texture in rs_program_textures (0: none), y: RS_ENV_*, z: RS_BASE_*,
+  uvec4 texture;             // x: the state's texture in rs_program_textures (0: none), y: RS_ENV_*, z: RS_BASE_*,
                              // w: the alpha test (0..7: GL_NEVER..GL_ALWAYS; 7 when it is off)
   vec4 texture_env_color;    // GL_TEXTURE_ENV_COLOR (GL_BLEND)
   vec4 alpha_ref;            // x: the alpha test's reference value

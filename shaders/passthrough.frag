@@ -1,7 +1,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // The program's own look: fixed-function lighting per vertex (Gouraud, or
-// flat from the provoking vertex), vertex colours, unit 0's texture through
+// flat from the provoking vertex), vertex colours, the texture (of the lowest unit with one) through
 // its texture environment, the alpha test, the program's culling.
 #define RS_FIXED_FUNCTION 1
 #include "restyle.glsl"

@@ -38,16 +38,13 @@ layout(push_constant) uniform RsPassBlock {
   float depth_bias;  // window-depth units toward the eye
   uint index;        // the pass's number in the style
   uint cull;         // 0 none, 1 back, 2 front
-  uint pad;
+  uint texture_slot; // program_textures passes: this draw's texture in rs_program_textures (0: none)
 } rs_pass;
 
 RS_TEXTURES
 
 // The program's own textures (set 3, vk/program_textures.h): element 0 is
-// white, RsState.texture.x picks a state's unit 0 texture.
-#ifndef RS_NONUNIFORM
-#define RS_NONUNIFORM(i) (i)
-#endif
+// white, RsState.texture.x picks a state's texture (scene::stateTextureUnit's).
 layout(set = 3, binding = 0) uniform sampler2D rs_program_textures[RS_PROGRAM_TEXTURES];
 
 // The G-buffer (eye-space normal, linear depth; see gbuffer.frag) of the
@@ -328,19 +325,20 @@ bool rsPassCulled(uint b) {
 #endif
 
 #ifdef RS_STAGE_FRAGMENT
-// The program's texel for state st at texcoord (its unit 0 texture, white
+// The program's texel for state st at texcoord (its texture unit's, white
 // without one), as the texture environment sees it.
+// In program_textures passes, every fragment of a draw has the draw's
+// texture (rs_pass.texture_slot): the index is uniform.
 vec4 rsProgramTexel(uint st, vec4 texcoord) {
-  uint slot = rs_states[st].texture.x;
   vec2 uv = texcoord.q != 0.0 ? texcoord.st / texcoord.q : texcoord.st;
-  return texture(rs_program_textures[RS_NONUNIFORM(slot)], uv);
+  return texture(rs_program_textures[rs_pass.texture_slot], uv);
 }
 
-// The fixed-function texture environment of state st (unit 0) applied to
+// The fixed-function texture environment of state st (its texture unit's) applied to
 // the fragment colour cf (GL 1.5 table 3.22; GL_COMBINE as GL_MODULATE).
 vec4 rsTextureEnv(uint st, vec4 cf, vec4 texcoord) {
   uvec4 t = rs_states[st].texture;
-  if (t.x == 0u) return cf;
+  if (t.x == 0u || rs_pass.texture_slot == 0u) return cf;
   vec4 ct = rsProgramTexel(st, texcoord);
   uint base = t.z;
   bool has_alpha = base == RS_BASE_RGBA || base == RS_BASE_ALPHA || base == RS_BASE_LUMINANCE_ALPHA ||

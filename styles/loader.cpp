@@ -575,7 +575,7 @@ Pass readPass(const toml::node& node, size_t index, const ShaderSearch& search, 
   }
   const Table t(tbl, "in [[pass]] '" + pass.name + "'");
   t.allowOnly({"name", "source", "vertex", "geometry", "fragment", "edges", "classify", "depth_test", "depth_write",
-               "depth_bias", "depth_slope", "blend", "cull", "repeat", "silhouettes", "target"});
+               "depth_bias", "depth_slope", "blend", "cull", "repeat", "silhouettes", "target", "program_textures"});
 
   if (auto s = t.choice("source", std::vector<std::string_view>(std::begin(kSources), std::end(kSources))))
     pass.source = static_cast<Source>(*s);
@@ -593,6 +593,12 @@ Pass readPass(const toml::node& node, size_t index, const ShaderSearch& search, 
     if (const toml::node* n = t.find(key); n && pass.source != Source::Triangles)
       fail(lineOf(*n), std::string("'") + key + "' " + t.where() + " is only allowed with source = \"triangles\" " +
                            "(this pass has source = \"" + source + "\")");
+  if (auto b = t.boolean("program_textures")) {
+    if (*b && pass.source != Source::Triangles && pass.source != Source::Points)
+      fail(t.lineOfKey("program_textures"), "'program_textures' " + t.where() +
+                                                " is only allowed with source = \"triangles\" or \"points\"");
+    pass.program_textures = *b;
+  }
   if (auto s = t.choice("silhouettes", {"none", "smooth"})) pass.smooth_silhouettes = *s == 1;
   if (auto s = t.choice("target", {"image", "gbuffer"})) pass.target_gbuffer = *s == 1;
   if (pass.smooth_silhouettes && pass.target_gbuffer)

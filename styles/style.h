@@ -124,6 +124,10 @@ struct Pass {
   uint32_t repeat = 1;
   bool smooth_silhouettes = false;         // silhouettes = "smooth"
   bool target_gbuffer = false;             // target = "gbuffer"
+  // program_textures = true (triangle and point passes): the pass samples
+  // the program's textures (rsProgramTexel, rsTextureEnv): its triangles
+  // are drawn in runs of one texture each (GpuBuffers::triangle_runs).
+  bool program_textures = false;
   int line = 0;
 };
 

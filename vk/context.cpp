@@ -233,16 +233,6 @@ Result<std::unique_ptr<Context>> Context::create(const ContextOptions& options) 
   features.samplerAnisotropy = VK_FALSE;
   VkPhysicalDeviceDynamicRenderingFeatures dynamic{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DYNAMIC_RENDERING_FEATURES};
   dynamic.dynamicRendering = VK_TRUE;
-  // Non-uniform indexing of sampled image arrays: the program's textures
-  // (vk/program_textures.h) are picked per fragment from its batch.
-  VkPhysicalDeviceVulkan12Features have12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
-  VkPhysicalDeviceFeatures2 have{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
-  have.pNext = &have12;
-  vkGetPhysicalDeviceFeatures2(c->physical_, &have);
-  VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
-  v12.shaderSampledImageArrayNonUniformIndexing = have12.shaderSampledImageArrayNonUniformIndexing;
-  c->nonuniform_sampling_ = have12.shaderSampledImageArrayNonUniformIndexing == VK_TRUE;
-  dynamic.pNext = &v12;
   std::vector<const char*> extensions;
   const bool core13 = c->props_.apiVersion >= VK_API_VERSION_1_3;
   if (!core13) extensions.push_back(VK_KHR_DYNAMIC_RENDERING_EXTENSION_NAME);

@@ -50,9 +50,6 @@ class Context {
   uint32_t queueFamily() const { return family_; }
   VkCommandPool commandPool() const { return pool_; }
   const VkPhysicalDeviceProperties& properties() const { return props_; }
-  // shaderSampledImageArrayNonUniformIndexing is enabled (shaders index
-  // rs_program_textures with nonuniformEXT; without it, uniformly).
-  bool nonuniformSampling() const { return nonuniform_sampling_; }
   const DeviceInfo& info() const { return info_; }
 
   // A memory type allowed by type_bits with all of the wanted flags.
@@ -87,7 +84,6 @@ class Context {
   uint32_t family_ = 0;
   VkCommandPool pool_ = VK_NULL_HANDLE;
   VkPhysicalDeviceProperties props_{};
-  bool nonuniform_sampling_ = false;
   VkPhysicalDeviceMemoryProperties memory_{};
   DeviceInfo info_;
   std::atomic<uint32_t> messages_{0};

@@ -57,9 +57,8 @@ std::string findShader(const std::vector<std::string>& dirs, const char* name) {
 
 }  // namespace
 
-std::string passPreamble(const styles::Style& style, const styles::Pass& pass, bool nonuniform) {
+std::string passPreamble(const styles::Style& style, const styles::Pass& pass) {
   std::string s = "#extension GL_GOOGLE_include_directive : require\n";
-  if (nonuniform) s += "#extension GL_EXT_nonuniform_qualifier : require\n#define RS_NONUNIFORM(i) nonuniformEXT(i)\n";
   s += "#define " + std::string(sourceDefine(pass.source)) + " 1\n";
   s += "#define RS_PARAM_SLOTS " + std::to_string(std::max<size_t>(1, style.params.size())) + "\n";
   for (size_t i = 0; i < style.params.size(); ++i)
@@ -123,6 +122,9 @@ StyleObjects::~StyleObjects() {
   if (!device) return;
   for (VkPipeline p : pipelines)
     if (p) vkDestroyPipeline(device, p, nullptr);
+  for (size_t i = 0; i < program_pipelines.size(); ++i)
+    for (VkPipeline p : program_pipelines[i])
+      if (p && (i >= pipelines.size() || p != pipelines[i])) vkDestroyPipeline(device, p, nullptr);
   if (layout) vkDestroyPipelineLayout(device, layout, nullptr);
   if (pool) vkDestroyDescriptorPool(device, pool, nullptr);
   if (texture_layout) vkDestroyDescriptorSetLayout(device, texture_layout, nullptr);
@@ -132,6 +134,41 @@ StyleObjects::~StyleObjects() {
   if (gbuffer_sampler) vkDestroySampler(device, gbuffer_sampler, nullptr);
   for (VkSampler s : samplers) vkDestroySampler(device, s, nullptr);
 }
+
+namespace {
+
+// The colour blending of a styles::Blend.
+VkPipelineColorBlendAttachmentState blendState(styles::Blend blend) {
+  VkPipelineColorBlendAttachmentState ba{};
+  ba.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
+  switch (blend) {
+    case styles::Blend::None: break;
+    case styles::Blend::Alpha:
+      ba.blendEnable = VK_TRUE;
+      ba.srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
+      ba.dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+      ba.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+      ba.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+      break;
+    case styles::Blend::Add:
+      ba.blendEnable = VK_TRUE;
+      ba.srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
+      ba.dstColorBlendFactor = VK_BLEND_FACTOR_ONE;
+      ba.srcAlphaBlendFactor = VK_BLEND_FACTOR_ZERO;
+      ba.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+      break;
+    case styles::Blend::Multiply:
+      ba.blendEnable = VK_TRUE;
+      ba.srcColorBlendFactor = VK_BLEND_FACTOR_DST_COLOR;
+      ba.dstColorBlendFactor = VK_BLEND_FACTOR_ZERO;
+      ba.srcAlphaBlendFactor = VK_BLEND_FACTOR_ZERO;
+      ba.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+      break;
+  }
+  return ba;
+}
+
+}  // namespace
 
 Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& c, ShaderCompiler& compiler,
                                                         const std::vector<std::string>& dirs, VkDescriptorSetLayout frame_layout,
@@ -220,7 +257,7 @@ Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& c, ShaderCompil
   const std::string fullscreen_vert = findShader(dirs, "fullscreen.vert");
   std::string errors;
   for (const auto& pass : style.passes) {
-    const std::string preamble = passPreamble(style, pass, c.nonuniformSampling());
+    const std::string preamble = passPreamble(style, pass);
     struct Stage {
       ShaderStage stage;
       VkShaderStageFlagBits bit;
@@ -255,6 +292,7 @@ Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& c, ShaderCompil
     if (failed) {
       destroy_modules();
       so->pipelines.push_back(VK_NULL_HANDLE);
+      so->program_pipelines.push_back({});
       continue;
     }
     VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
@@ -285,39 +323,21 @@ Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& c, ShaderCompil
     ds.depthTestEnable = pass.depth_test;
     ds.depthWriteEnable = pass.depth_write;
     ds.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
-    VkPipelineColorBlendAttachmentState ba{};
-    ba.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
-    switch (pass.blend) {
-      case styles::Blend::None: break;
-      case styles::Blend::Alpha:
-        ba.blendEnable = VK_TRUE;
-        ba.srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
-        ba.dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
-        ba.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
-        ba.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
-        break;
-      case styles::Blend::Add:
-        ba.blendEnable = VK_TRUE;
-        ba.srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
-        ba.dstColorBlendFactor = VK_BLEND_FACTOR_ONE;
-        ba.srcAlphaBlendFactor = VK_BLEND_FACTOR_ZERO;
-        ba.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
-        break;
-      case styles::Blend::Multiply:
-        ba.blendEnable = VK_TRUE;
-        ba.srcColorBlendFactor = VK_BLEND_FACTOR_DST_COLOR;
-        ba.dstColorBlendFactor = VK_BLEND_FACTOR_ZERO;
-        ba.srcAlphaBlendFactor = VK_BLEND_FACTOR_ZERO;
-        ba.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
-        break;
-    }
+    VkPipelineColorBlendAttachmentState ba = blendState(pass.blend);
     VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
     cb.attachmentCount = 1;
     cb.pAttachments = &ba;
-    const VkDynamicState dyn[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR, VK_DYNAMIC_STATE_DEPTH_BIAS};
+    // Passes that follow the program set its depth test and writes per run.
+    const bool follow = pass.program_textures && c.properties().apiVersion >= VK_API_VERSION_1_3;
+    const VkDynamicState dyn[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR, VK_DYNAMIC_STATE_DEPTH_BIAS,
+                                  VK_DYNAMIC_STATE_DEPTH_TEST_ENABLE, VK_DYNAMIC_STATE_DEPTH_WRITE_ENABLE};
+    VkDynamicState used[5];
+    uint32_t nd = 0;
+    for (uint32_t k = 0; k < 5; ++k)
+      if (k < 2 || (k == 2 && pass.depth_slope.set) || (k >= 3 && follow)) used[nd++] = dyn[k];
     VkPipelineDynamicStateCreateInfo dy{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
-    dy.dynamicStateCount = pass.depth_slope.set ? 3 : 2;
-    dy.pDynamicStates = dyn;
+    dy.dynamicStateCount = nd;
+    dy.pDynamicStates = used;
     const VkFormat color_format = pass.target_gbuffer ? kGBufferFormat : Target::kColorFormat;
     VkPipelineRenderingCreateInfo ri{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
     ri.colorAttachmentCount = 1;
@@ -337,9 +357,17 @@ Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& c, ShaderCompil
     gi.pDynamicState = &dy;
     gi.layout = so->layout;
     VkPipeline pipeline = VK_NULL_HANDLE;
-    const VkResult r = vkCreateGraphicsPipelines(c.device(), VK_NULL_HANDLE, 1, &gi, nullptr, &pipeline);
-    destroy_modules();
+    VkResult r = vkCreateGraphicsPipelines(c.device(), VK_NULL_HANDLE, 1, &gi, nullptr, &pipeline);
     so->pipelines.push_back(pipeline);
+    std::array<VkPipeline, 4> variants{};
+    for (uint32_t k = 0; follow && r == VK_SUCCESS && k < 4; ++k) {
+      if (styles::Blend(k) == pass.blend) continue;
+      ba = blendState(styles::Blend(k));
+      r = vkCreateGraphicsPipelines(c.device(), VK_NULL_HANDLE, 1, &gi, nullptr, &variants[k]);
+    }
+    if (follow) variants[size_t(pass.blend)] = pipeline;
+    so->program_pipelines.push_back(follow ? variants : std::array<VkPipeline, 4>{});
+    destroy_modules();
     if (r != VK_SUCCESS) return Error{r, style.file + ":" + std::to_string(pass.line) + ": pass '" + pass.name + "': vkCreateGraphicsPipelines failed"};
   }
   if (!errors.empty()) return Error{VK_ERROR_INITIALIZATION_FAILED, errors};

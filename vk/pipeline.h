@@ -24,7 +24,7 @@ struct PassPush {
   float depth_bias = 0;
   uint32_t pass = 0;
   uint32_t cull = 0;         // 0 none, 1 back, 2 front (decided in the fragment shader)
-  uint32_t pad = 0;
+  uint32_t texture_slot = 0;  // program_textures passes: the draw's texture (GpuBuffers::Run::slot)
 };
 static_assert(sizeof(PassPush) == 32);
 
@@ -43,6 +43,10 @@ struct StyleObjects {
   VkDescriptorSet texture_set = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   std::vector<VkPipeline> pipelines;  // one per pass
+  // program_textures passes: a pipeline per blending the program used
+  // (styles::Blend order), depth test and writes dynamic; pipelines[p] is
+  // the one of the pass's own blend. Empty for the other passes.
+  std::vector<std::array<VkPipeline, 4>> program_pipelines;
   // Set 2, only when style.usesGBuffer(): rsGBuffer, the renderer's
   // G-buffer image (writeGBufferDescriptor points it at one).
   VkDescriptorSetLayout gbuffer_layout = VK_NULL_HANDLE;
@@ -69,7 +73,7 @@ Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& context, Shader
 void writeGBufferDescriptor(StyleObjects& objects, VkImageView view);
 
 // The preamble a pass's shaders are compiled with.
-std::string passPreamble(const styles::Style& style, const styles::Pass& pass, bool nonuniform = true);
+std::string passPreamble(const styles::Style& style, const styles::Pass& pass);
 
 // Uploads a generated texture (all levels and layers) and leaves it in
 // SHADER_READ_ONLY_OPTIMAL layout.

@@ -491,7 +491,33 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
     }
     const bool indexed = pass.source == styles::Source::Triangles || pass.source == styles::Source::Lines ||
                          pass.source == styles::Source::Points;
-    if (indexed) {
+    const std::array<VkPipeline, 4>& follow = m.style->program_pipelines[p];
+    if (indexed && pass.program_textures && follow[0] && pass.source != styles::Source::Lines) {
+      // A draw per run of one program texture and state, in the program's
+      // order: its slot pushed, its blending and depth test and writes.
+      vkCmdBindIndexBuffer(cb, geometry, index_offset, VK_INDEX_TYPE_UINT32);
+      VkPipeline bound = pipeline;
+      uint32_t layer = 0;
+      for (const scene::GpuBuffers::Run& run :
+           pass.source == styles::Source::Triangles ? g.triangle_runs : g.point_runs) {
+        if (run.layer != layer && pass.source == styles::Source::Triangles) {
+          // The program cleared its depth buffer here (a new layer).
+          const VkClearAttachment clear{VK_IMAGE_ASPECT_DEPTH_BIT, 0, {.depthStencil = {1.0f, 0}}};
+          const VkClearRect rect{{{0, 0}, {width, height}}, 0, 1};
+          vkCmdClearAttachments(cb, 1, &clear, 1, &rect);
+          layer = run.layer;
+        }
+        if (VkPipeline want = follow[(run.state >> 1) & 3u]; want != bound) {
+          vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, want);
+          bound = want;
+        }
+        vkCmdSetDepthTestEnable(cb, pass.depth_test && (run.state & 8u) ? VK_TRUE : VK_FALSE);
+        vkCmdSetDepthWriteEnable(cb, pass.depth_write && (run.state & 1u) ? VK_TRUE : VK_FALSE);
+        push.texture_slot = run.slot;
+        vkCmdPushConstants(cb, m.style->layout, VK_SHADER_STAGE_ALL_GRAPHICS, 0, sizeof push, &push);
+        vkCmdDrawIndexed(cb, run.count, pass.repeat, run.first, 0, 0);
+      }
+    } else if (indexed) {
       vkCmdBindIndexBuffer(cb, geometry, index_offset, VK_INDEX_TYPE_UINT32);
       vkCmdDrawIndexed(cb, count, pass.repeat, 0, 0, 0);
     } else {

@@ -276,6 +276,44 @@ INSTANTIATE_TEST_SUITE_P(Styles, Golden, ::testing::ValuesIn(goldenCases()), [](
   return n;
 });
 
+// Passthrough follows the program's depth state, blending and depth clears
+// (GpuBuffers::triangle_runs): a near red square drawn first; a far green one
+// drawn after a depth clear (Batch::layer 1) shows over it; a blue one at
+// half alpha with GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA blends over both.
+TEST_F(Render, PassthroughFollowsDepthClearsAndBlending) {
+  rt::StreamBuilder b(rt::perspectiveView(1.0, 100.0, 60.0));
+  b.view.viewport = {0, 0, 200, 100};
+  restyle::scene::RenderState depth;
+  depth.enables = restyle::scene::kEnableDepthTest;
+  restyle::scene::RenderState blend = depth;
+  blend.enables |= restyle::scene::kEnableBlend;
+  blend.blend_src = 0x0302;  // GL_SRC_ALPHA
+  blend.blend_dst = 0x0303;  // GL_ONE_MINUS_SRC_ALPHA
+  const uint32_t opaque = b.state(depth), mixed = b.state(blend);
+  rt::Mesh red = rt::quad(), green = rt::quad(), blue = rt::quad();
+  red.colors.assign(red.positions.size(), {1, 0, 0, 1});
+  green.colors.assign(green.positions.size(), {0, 1, 0, 1});
+  blue.colors.assign(blue.positions.size(), {0, 0, 1, 0.5f});
+  b.addTriangles(red, rt::translate(-0.5, 0, -2), {}, opaque);
+  b.addTriangles(green, rt::translate(0, 0, -5) * rt::scale(2.5, 2.5, 1), {}, opaque);
+  b.stream.batches.back().layer = 1;
+  b.addTriangles(blue, rt::translate(0.5, 0, -3), {}, mixed);
+  b.stream.batches.back().layer = 1;
+  const vk::Pixels p = draw(b.stream, "passthrough", 200, 100);
+  // Where red and green overlap (left of centre), green: the depth clear.
+  EXPECT_EQ(at(p, 70, 50), (std::array<uint8_t, 4>{0, 255, 0, 255}));
+  // Blue at half alpha over green.
+  const auto mix = at(p, 135, 50);
+  EXPECT_NEAR(mix[1], 128, 2);
+  EXPECT_NEAR(mix[2], 128, 2);
+  EXPECT_EQ(mix[0], 0);
+  // Without the clear, the red square in front hides the green one.
+  b.stream.batches[1].layer = 0;
+  b.stream.batches[2].layer = 0;
+  const vk::Pixels q = draw(b.stream, "passthrough", 200, 100);
+  EXPECT_EQ(at(q, 70, 50), (std::array<uint8_t, 4>{255, 0, 0, 255}));
+}
+
 // A red square far away filling the left half of the window, and a "HUD": a
 // green square with its own orthographic projection, its own viewport (the
 // top-right quarter) and depth range [0, 0.1], drawn before the red one so
@@ -284,6 +322,7 @@ TEST_F(Render, PerBatchProjectionViewportAndDepthRange) {
   rt::StreamBuilder b(rt::perspectiveView(1.0, 100.0, 60.0));
   b.view.viewport = {0, 0, 200, 100};
   restyle::scene::RenderState unlit;
+  unlit.enables = restyle::scene::kEnableDepthTest;  // passthrough follows the program's depth test
   const uint32_t st = b.state(unlit);
   rt::Mesh hud = rt::quad();
   hud.colors.assign(hud.positions.size(), {0, 1, 0, 1});
