@@ -312,7 +312,7 @@ void programRuns(const std::vector<uint32_t>& indices, uint32_t per, const Strea
 uint32_t textureSlot(const Stream& s, const RenderState& r) {
   const uint32_t name = stateTexture(r);
   if (!name) return 0;
-  for (size_t i = 0; i < s.textures.size() && i + 1 < RS_PROGRAM_TEXTURES; ++i)
+  for (size_t i = 0; i < s.textures.size(); ++i)
     if (s.textures[i].name == name) return uint32_t(i + 1);
   return 0;
 }

@@ -34,9 +34,9 @@ struct GpuBuffers {
   // and one depth and blend state each, in their order: first index, index
   // count, slot, state (bit 0 depth writes, bits 1-2 the blending as in
   // RsState.flags.w, bit 3 the depth test). A pass that follows the program
-  // (program_textures) draws each run with its slot as a push constant (an
-  // index the same for the whole draw: lavapipe cannot index sampler arrays
-  // per fragment), its blending and depth state, in the program's order.
+  // (program_textures) draws each run with its texture's set bound (one
+  // texture a draw: lavapipe cannot index sampler arrays per fragment), its
+  // blending and depth state, in the program's order.
   struct Run {
     uint32_t first = 0, count = 0, slot = 0, state = 9;
     uint32_t layer = 0;  // Batch::layer: a run of a later layer starts on a cleared depth buffer
@@ -60,8 +60,7 @@ struct GpuBuffers {
 // The fixed-function state as the GPU reads it (without its texture's slot
 // and base format, which come from the Stream: textureSlot).
 gpu::RsState gpuStateOf(const RenderState& state);
-// Where the state's unit 0 texture is in rs_program_textures: 1 + its index
-// in s.textures, or 0 (none, or past the slots).
+// The slot of the state's texture: 1 + its index in s.textures, or 0 (none).
 uint32_t textureSlot(const Stream& s, const RenderState& state);
 // runs: indices (per to a primitive, of g.vertices) in runs of one texture
 // slot, state and depth layer each (GpuBuffers::Run), from g's batches and

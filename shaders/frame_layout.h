@@ -110,10 +110,6 @@ struct RsMaterial {
   vec4 shininess;  // x
 };
 
-// The program's textures a frame can sample (rs_program_textures; element 0 is white):
-// with a style's own (at most 7) and its G-buffer, within the 32 samplers per stage
-// Vulkan guarantees and lavapipe gives.
-#define RS_PROGRAM_TEXTURES 24u
 // RsState.texture.y: the texture unit's environment; .z: the texture's base format.
 #define RS_ENV_MODULATE 0u
 #define RS_ENV_REPLACE 1u
@@ -133,7 +129,7 @@ struct RsState {
   uvec4 color_material;      // x: RS_CM_* bits (0 when colour material is off)
   vec4 light_model_ambient;
   vec4 sizes;                // x: glLineWidth, y: glPointSize (GL window pixels)
-  uvec4 texture;             // x: the state's texture in rs_program_textures (0: none), y: RS_ENV_*, z: RS_BASE_*,
+  uvec4 texture;             // x: 1 + the state's texture's index in Stream::textures (0: none), y: RS_ENV_*, z: RS_BASE_*,
                              // w: the alpha test (0..7: GL_NEVER..GL_ALWAYS; 7 when it is off)
   vec4 texture_env_color;    // GL_TEXTURE_ENV_COLOR (GL_BLEND)
   vec4 alpha_ref;            // x: the alpha test's reference value

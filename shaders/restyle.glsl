@@ -38,14 +38,15 @@ layout(push_constant) uniform RsPassBlock {
   float depth_bias;  // window-depth units toward the eye
   uint index;        // the pass's number in the style
   uint cull;         // 0 none, 1 back, 2 front
-  uint texture_slot; // program_textures passes: this draw's texture in rs_program_textures (0: none)
+  uint texture_slot; // program_textures passes: 1 + this draw's texture in the frame's (0: none)
 } rs_pass;
 
 RS_TEXTURES
 
-// The program's own textures (set 3, vk/program_textures.h): element 0 is
-// white, RsState.texture.x picks a state's texture (scene::stateTextureUnit's).
-layout(set = 3, binding = 0) uniform sampler2D rs_program_textures[RS_PROGRAM_TEXTURES];
+// The program's texture of the draw (set 3, vk/program_textures.h): passes
+// with program_textures = true draw a run of one texture at a time, with
+// its set bound and rs_pass.texture_slot non-zero; white otherwise.
+layout(set = 3, binding = 0) uniform sampler2D rs_program_texture;
 
 // The G-buffer (eye-space normal, linear depth; see gbuffer.frag) of the
 // style's target = "gbuffer" passes, for the passes after them: declared
@@ -327,11 +328,9 @@ bool rsPassCulled(uint b) {
 #ifdef RS_STAGE_FRAGMENT
 // The program's texel for state st at texcoord (its texture unit's, white
 // without one), as the texture environment sees it.
-// In program_textures passes, every fragment of a draw has the draw's
-// texture (rs_pass.texture_slot): the index is uniform.
 vec4 rsProgramTexel(uint st, vec4 texcoord) {
   vec2 uv = texcoord.q != 0.0 ? texcoord.st / texcoord.q : texcoord.st;
-  return texture(rs_program_textures[rs_pass.texture_slot], uv);
+  return texture(rs_program_texture, uv);
 }
 
 // The fixed-function texture environment of state st (its texture unit's) applied to

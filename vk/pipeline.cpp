@@ -182,12 +182,11 @@ Result<std::unique_ptr<StyleObjects>> buildStyleObjects(Context& c, ShaderCompil
 
   // Textures and their set, within the samplers a stage may see with the
   // program's textures (set 3) and the G-buffer.
-  const uint64_t samplers = style.textures.size() + RS_PROGRAM_TEXTURES + (style.usesGBuffer() ? 1 : 0);
+  const uint64_t samplers = style.textures.size() + 1 + (style.usesGBuffer() ? 1 : 0);
   if (samplers > c.properties().limits.maxPerStageDescriptorSamplers)
     return Error{VK_ERROR_TOO_MANY_OBJECTS, "the style has " + std::to_string(style.textures.size()) +
                                                 " textures: at most " +
-                                                std::to_string(c.properties().limits.maxPerStageDescriptorSamplers -
-                                                               RS_PROGRAM_TEXTURES - 1) +
+                                                std::to_string(c.properties().limits.maxPerStageDescriptorSamplers - 2) +
                                                 " on this device"};
   std::vector<VkDescriptorSetLayoutBinding> bindings;
   for (size_t i = 0; i < style.textures.size(); ++i) {

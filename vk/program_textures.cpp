@@ -54,28 +54,25 @@ std::vector<std::vector<uint8_t>> programTextureLevels(const scene::ProgramTextu
   return levels;
 }
 
-Result<std::unique_ptr<ProgramTextures>> ProgramTextures::create(Context& c, uint32_t frame_slots) {
+// At most this many textures resident at once (each has its own set); over
+// it, a texture is drawn untextured.
+constexpr uint32_t kMaxResident = 4096;
+
+Result<std::unique_ptr<ProgramTextures>> ProgramTextures::create(Context& c) {
   std::unique_ptr<ProgramTextures> p(new ProgramTextures(c));
-  const VkDescriptorSetLayoutBinding b{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, kProgramTextureSlots,
-                                       VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+  const VkDescriptorSetLayoutBinding b{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
+                                       nullptr};
   VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
   li.bindingCount = 1;
   li.pBindings = &b;
   RS_VK_TRY(vkCreateDescriptorSetLayout(c.device(), &li, nullptr, &p->layout_));
-  const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, kProgramTextureSlots * frame_slots};
+  const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, kMaxResident + 1};
   VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  pi.maxSets = frame_slots;
+  pi.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
+  pi.maxSets = kMaxResident + 1;
   pi.poolSizeCount = 1;
   pi.pPoolSizes = &size;
   RS_VK_TRY(vkCreateDescriptorPool(c.device(), &pi, nullptr, &p->pool_));
-  p->sets_.resize(frame_slots);
-  for (VkDescriptorSet& s : p->sets_) {
-    VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    ai.descriptorPool = p->pool_;
-    ai.descriptorSetCount = 1;
-    ai.pSetLayouts = &p->layout_;
-    RS_VK_TRY(vkAllocateDescriptorSets(c.device(), &ai, &s));
-  }
   styles::TextureImage white;
   white.width = white.height = 1;
   white.levels = {{255, 255, 255, 255}};
@@ -86,14 +83,28 @@ Result<std::unique_ptr<ProgramTextures>> ProgramTextures::create(Context& c, uin
   nearest.min_filter = nearest.mag_filter = kNearest;
   auto sampler = p->samplerFor(nearest, false);
   if (!sampler) return sampler.error();
-  p->white_sampler_ = *sampler;
-  // Every element points somewhere valid from the start.
-  for (uint32_t s = 0; s < frame_slots; ++s) {
-    ProgramTextureStats unused;
-    auto done = p->update(s, {}, 0, unused);
-    if (!done) return done.error();
-  }
+  auto set = p->setFor(*sampler, p->white_.view());
+  if (!set) return set.error();
+  p->white_set_ = *set;
   return p;
+}
+
+Result<VkDescriptorSet> ProgramTextures::setFor(VkSampler sampler, VkImageView view) {
+  VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  ai.descriptorPool = pool_;
+  ai.descriptorSetCount = 1;
+  ai.pSetLayouts = &layout_;
+  VkDescriptorSet set = VK_NULL_HANDLE;
+  RS_VK_TRY(vkAllocateDescriptorSets(c_.device(), &ai, &set));
+  const VkDescriptorImageInfo info{sampler, view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  w.dstSet = set;
+  w.dstBinding = 0;
+  w.descriptorCount = 1;
+  w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+  w.pImageInfo = &info;
+  vkUpdateDescriptorSets(c_.device(), 1, &w, 0, nullptr);
+  return set;
 }
 
 ProgramTextures::~ProgramTextures() {
@@ -129,6 +140,7 @@ void ProgramTextures::evict(uint64_t frame) {
   for (auto it = resident_.begin(); it != resident_.end();) {
     if (it->second.last_frame + 3 <= frame) {
       resident_bytes_ -= it->second.bytes;
+      vkFreeDescriptorSets(c_.device(), pool_, 1, &it->second.set);
       it = resident_.erase(it);
     } else {
       ++it;
@@ -136,16 +148,16 @@ void ProgramTextures::evict(uint64_t frame) {
   }
 }
 
-Status ProgramTextures::update(uint32_t slot, const std::vector<scene::ProgramTexture>& textures, uint64_t frame,
+Status ProgramTextures::update(const std::vector<scene::ProgramTexture>& textures, uint64_t frame,
                                ProgramTextureStats& stats) {
   stats = {};
-  std::array<VkDescriptorImageInfo, kProgramTextureSlots> infos;
-  infos.fill({white_sampler_, white_.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
-  const size_t n = std::min<size_t>(textures.size(), kProgramTextureSlots - 1);
-  for (size_t i = 0; i < n; ++i) {
+  frame_sets_.assign(textures.size(), white_set_);
+  for (size_t i = 0; i < textures.size(); ++i) {
     const scene::ProgramTexture& t = textures[i];
-    auto it = resident_.find(t.version);
+    const Key key{t.version, t.min_filter, t.mag_filter, t.wrap_s, t.wrap_t};
+    auto it = resident_.find(key);
     if (it == resident_.end()) {
+      if (resident_.size() >= kMaxResident) continue;  // drawn untextured
       styles::TextureImage image;
       image.width = t.width;
       image.height = t.height;
@@ -155,24 +167,20 @@ Status ProgramTextures::update(uint32_t slot, const std::vector<scene::ProgramTe
       Resident r;
       r.image = std::move(*up);
       for (const auto& level : image.levels) r.bytes += level.size();
+      auto sampler = samplerFor(t, r.image.desc().levels > 1);
+      if (!sampler) return sampler.error();
+      auto set = setFor(*sampler, r.image.view());
+      if (!set) return set.error();
+      r.set = *set;
       stats.uploaded++;
       stats.uploaded_bytes += r.bytes;
       resident_bytes_ += r.bytes;
-      it = resident_.emplace(t.version, std::move(r)).first;
+      it = resident_.emplace(key, std::move(r)).first;
     }
     it->second.last_frame = frame;
-    auto sampler = samplerFor(t, it->second.image.desc().levels > 1);
-    if (!sampler) return sampler.error();
-    infos[i + 1] = {*sampler, it->second.image.view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    frame_sets_[i] = it->second.set;
   }
-  stats.used = uint32_t(n);
-  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-  w.dstSet = sets_[slot];
-  w.dstBinding = 0;
-  w.descriptorCount = kProgramTextureSlots;
-  w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-  w.pImageInfo = infos.data();
-  vkUpdateDescriptorSets(c_.device(), 1, &w, 0, nullptr);
+  stats.used = uint32_t(textures.size());
   evict(frame);
   stats.resident_bytes = resident_bytes_;
   return Ok{};

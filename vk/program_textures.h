@@ -1,15 +1,16 @@
 // The program's own textures (scene::ProgramTexture, mirrored by
 // intercept/textures.h) on the device, for the styles that sample them.
 //
-// Set 3 of every pipeline layout is one binding: an array of
-// kProgramTextureSlots combined image samplers, rs_program_textures in
-// shaders/restyle.glsl. Element 0 is a white texel; element i + 1 is the
-// frame's texture i (Stream::textures order, the slot scene/gpu.cpp puts in
-// RsState); a frame with more textures draws the rest untextured. Each
-// texture version is uploaded once (level 0 and, for mipmapped minifying
-// filters, a box-filtered chain) and stays resident while frames use it;
-// one unused for three frames is freed (by then no frame in flight can
-// sample it: the renderer waits for each frame slot before reusing it).
+// Set 3 of every pipeline layout is one combined image sampler,
+// rs_program_texture in shaders/restyle.glsl. Each resident texture has its
+// own set, and so does a white texel; a pass that follows the program binds
+// the set of each run's texture (scene::GpuBuffers::Run::slot: 1 + the
+// texture's index in Stream::textures, 0 none) before drawing the run, so a
+// frame may sample any number of textures. Each texture version is
+// uploaded once (level 0 and, for mipmapped minifying filters, a
+// box-filtered chain) and stays resident while frames use it; one unused
+// for three frames is freed (by then no frame in flight can sample it: the
+// renderer waits for each frame slot before reusing it).
 #pragma once
 
 #include <cstdint>
@@ -26,10 +27,8 @@
 
 namespace restyle::vk {
 
-constexpr uint32_t kProgramTextureSlots = RS_PROGRAM_TEXTURES;
-
 struct ProgramTextureStats {
-  uint32_t used = 0;           // textures the frame samples (in slots)
+  uint32_t used = 0;           // textures the frame samples
   uint32_t uploaded = 0;       // of them, uploaded for this frame
   uint64_t uploaded_bytes = 0; // their texel bytes, all levels
   uint64_t resident_bytes = 0; // held on the device after this frame
@@ -37,37 +36,39 @@ struct ProgramTextureStats {
 
 class ProgramTextures {
  public:
-  // One descriptor set per frame slot of the renderer.
-  static Result<std::unique_ptr<ProgramTextures>> create(Context& context, uint32_t frame_slots);
+  static Result<std::unique_ptr<ProgramTextures>> create(Context& context);
   ~ProgramTextures();
   ProgramTextures(const ProgramTextures&) = delete;
   ProgramTextures& operator=(const ProgramTextures&) = delete;
 
   VkDescriptorSetLayout layout() const { return layout_; }
-  VkDescriptorSet set(uint32_t slot) const { return sets_[slot]; }
-  // Points frame slot `slot`'s set at the frame's textures, uploading those
-  // not resident. The set must not be in use by a pending command buffer.
-  Status update(uint32_t slot, const std::vector<scene::ProgramTexture>& textures, uint64_t frame,
-                ProgramTextureStats& stats);
+  // Makes the frame's textures resident (uploading those that are not) and
+  // remembers their sets for set(); frees those unused for three frames.
+  Status update(const std::vector<scene::ProgramTexture>& textures, uint64_t frame, ProgramTextureStats& stats);
+  // The set of slot `slot` of the last update (0, or past its textures: white).
+  VkDescriptorSet set(uint32_t slot) const { return slot && slot <= frame_sets_.size() ? frame_sets_[slot - 1] : white_set_; }
 
  private:
   explicit ProgramTextures(Context& c) : c_(c) {}
   struct Resident {
     Image image;
+    VkDescriptorSet set = VK_NULL_HANDLE;
     uint64_t last_frame = 0;
     uint64_t bytes = 0;
   };
+  using Key = std::tuple<uint64_t, uint32_t, uint32_t, uint32_t, uint32_t>;  // version, min, mag, wrap s, wrap t
   Result<VkSampler> samplerFor(const scene::ProgramTexture& t, bool mipmapped);
+  Result<VkDescriptorSet> setFor(VkSampler sampler, VkImageView view);
   void evict(uint64_t frame);
 
   Context& c_;
   VkDescriptorSetLayout layout_ = VK_NULL_HANDLE;
   VkDescriptorPool pool_ = VK_NULL_HANDLE;
-  std::vector<VkDescriptorSet> sets_;
   Image white_;
-  VkSampler white_sampler_ = VK_NULL_HANDLE;
-  std::unordered_map<uint64_t, Resident> resident_;  // by texture version
+  VkDescriptorSet white_set_ = VK_NULL_HANDLE;
+  std::map<Key, Resident> resident_;
   std::map<std::tuple<uint32_t, uint32_t, uint32_t, uint32_t, bool>, VkSampler> samplers_;
+  std::vector<VkDescriptorSet> frame_sets_;  // the last update's, by slot - 1
   uint64_t resident_bytes_ = 0;
 };
 

@@ -138,7 +138,7 @@ struct Renderer::Impl {
     pi.poolSizeCount = 2;
     pi.pPoolSizes = sizes;
     RS_VK_TRY(vkCreateDescriptorPool(c.device(), &pi, nullptr, &pool));
-    auto pt = ProgramTextures::create(c, uint32_t(slots.size()));
+    auto pt = ProgramTextures::create(c);
     if (!pt) return pt.error();
     program_textures = std::move(*pt);
     for (Slot& s : slots) {
@@ -321,13 +321,12 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
   }
   if (auto gs = m.ensureGBuffer(width, height); !gs) return gs.error();
   const auto t_upload = Clock::now();
-  const uint32_t slot_index = m.next_slot;
-  Slot& slot = m.slots[slot_index];
+  Slot& slot = m.slots[m.next_slot];
   m.next_slot = (m.next_slot + 1) % m.slots.size();
   RS_VK_TRY(vkWaitForFences(d, 1, &slot.fence, VK_TRUE, UINT64_MAX));
   ProgramTextureStats texture_stats;
-  if (auto t = m.program_textures->update(slot_index, stream.textures, ++m.frames, texture_stats); !t) return t.error();
-  const VkDescriptorSet program_set = m.program_textures->set(slot_index);
+  if (auto t = m.program_textures->update(stream.textures, ++m.frames, texture_stats); !t) return t.error();
+  const VkDescriptorSet white_set = m.program_textures->set(0);
   m.buildEdgeLists(g);
 
   // The device's alignment for every section.
@@ -470,7 +469,7 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
     // those that draw into it.
     const uint32_t set_count = m.style->gbuffer_set && !pass.target_gbuffer ? 3 : 2;
     vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.style->layout, 0, set_count, sets, 0, nullptr);
-    vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.style->layout, 3, 1, &program_set, 0, nullptr);
+    vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.style->layout, 3, 1, &white_set, 0, nullptr);
     PassPush push;
     push.edge_offset = m.edge_list_at[2 * p];
     push.flags = pass.classify_gpu ? 1u : 0u;
@@ -513,6 +512,8 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
         }
         vkCmdSetDepthTestEnable(cb, pass.depth_test && (run.state & 8u) ? VK_TRUE : VK_FALSE);
         vkCmdSetDepthWriteEnable(cb, pass.depth_write && (run.state & 1u) ? VK_TRUE : VK_FALSE);
+        const VkDescriptorSet texture = m.program_textures->set(run.slot);
+        vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.style->layout, 3, 1, &texture, 0, nullptr);
         push.texture_slot = run.slot;
         vkCmdPushConstants(cb, m.style->layout, VK_SHADER_STAGE_ALL_GRAPHICS, 0, sizeof push, &push);
         vkCmdDrawIndexed(cb, run.count, pass.repeat, run.first, 0, 0);
