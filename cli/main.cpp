@@ -48,6 +48,7 @@ The layer (librestyle.so) can also be preloaded by hand; it reads:
                              does glFinish end a frame (auto: single-buffered and
                              OSMesa contexts)
   RESTYLE_MAX_VERTICES=N     frames with more vertices are not recorded (32000000)
+  RESTYLE_MAX_TEXTURE_MB=N   memory the mirrored textures may hold (512); over it a texture is drawn untextured
   RESTYLE_FOV=DEGREES        draws captured after a GLSL vertex shader whose projection is
                              not among the program's uniforms: the vertical field of view
                              their eye space assumes (60; screen positions are exact anyway)

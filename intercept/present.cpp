@@ -20,6 +20,7 @@
 #include "intercept/layer.h"
 #include "intercept/log.h"
 #include "intercept/skip.h"
+#include "intercept/textures.h"
 #include "scene/info.h"
 #include "export/mesh.h"
 #include "scene/rsf.h"
@@ -458,6 +459,12 @@ uint64_t processFrame(const PresentConfig& c, const scene::Stream& stream, const
   if (!image.empty()) j["image"] = image;
   if (c.skip_app_draws) j.update(skip::status());
   if (c.mode == PresentMode::Overlay) j["frames_replaced"] = g_replaced.load();
+  const vk::ProgramTextureStats& tx = times.render.textures;
+  j["textures_drawn"] = {{"used", tx.used},
+                         {"uploaded", tx.uploaded},
+                         {"uploaded_bytes", tx.uploaded_bytes},
+                         {"resident_bytes", tx.resident_bytes},
+                         {"mirrored_bytes", textures::heldBytes()}};
   using Ms = std::chrono::duration<double, std::milli>;
   j["render_ms"] = {{"build", times.build_ms},
                     {"buffers", times.buffers_ms},
