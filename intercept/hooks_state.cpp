@@ -150,6 +150,12 @@ RESTYLE_VOID_HOOK(glPolygonMode, (GLenum face, GLenum mode), (face, mode), ctx->
 RESTYLE_VOID_HOOK(glDepthFunc, (GLenum func), (func), ctx->call(Op::DepthFunc, {func}))
 RESTYLE_VOID_HOOK(glDepthMask, (GLboolean flag), (flag), ctx->call(Op::DepthMask, {uint32_t(flag != 0)}))
 RESTYLE_VOID_HOOK(glBlendFunc, (GLenum s, GLenum d), (s, d), ctx->call(Op::BlendFunc, {s, d}))
+// The colour factors of separate blending (SFML and most 2D layers set the
+// alpha factors apart); the style reproduces colour blending only.
+RESTYLE_VOID_HOOK(glBlendFuncSeparate, (GLenum s, GLenum d, GLenum sa, GLenum da), (s, d, sa, da),
+                  ctx->call(Op::BlendFunc, {s, d}))
+RESTYLE_VOID_HOOK(glBlendFuncSeparateEXT, (GLenum s, GLenum d, GLenum sa, GLenum da), (s, d, sa, da),
+                  ctx->call(Op::BlendFunc, {s, d}))
 RESTYLE_VOID_HOOK(glLineWidth, (GLfloat w), (w), ctx->call(Op::LineWidth, {fbits(w)}))
 RESTYLE_VOID_HOOK(glPointSize, (GLfloat s), (s), ctx->call(Op::PointSize, {fbits(s)}))
 RESTYLE_VOID_HOOK(glViewport, (GLint x, GLint y, GLsizei w, GLsizei h), (x, y, w, h),

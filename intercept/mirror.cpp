@@ -927,8 +927,26 @@ void Context::unrecordedDraws(uint32_t draws, uint64_t vertices) {
 
 void Context::emit(scene::Primitive prim, uint32_t attribs, const float* verts, uint32_t nverts, const uint32_t* idx,
                    uint32_t nidx, scene::Source source) {
-  if (float* out = emitSpace(prim, attribs, nverts, idx, nidx, source))
+  if (float* out = emitSpace(prim, attribs, nverts, idx, nidx, source)) {
     std::memcpy(out, verts, size_t(nverts) * scene::layoutOf(attribs).stride * sizeof(float));
+    applyTextureMatrices(out, attribs, nverts);
+  }
+}
+
+// Texture coordinates as the fixed-function pipeline uses them: through
+// each unit's texture matrix (programs that give coordinates in texels,
+// SFML's among them, scale them there).
+void Context::applyTextureMatrices(float* out, uint32_t attribs, uint32_t nverts) const {
+  const scene::VertexLayout lay = scene::layoutOf(attribs);
+  for (uint32_t u = 0; u < scene::kMaxTexUnits; ++u) {
+    if (lay.texcoord[u] < 0 || texture_matrix_[u].empty() || texture_matrix_[u].back() == identity()) continue;
+    const Mat4& m = texture_matrix_[u].back();
+    for (uint32_t v = 0; v < nverts; ++v) {
+      float* t = out + size_t(v) * lay.stride + lay.texcoord[u];
+      const double in[4] = {t[0], t[1], t[2], t[3]};
+      for (int r = 0; r < 4; ++r) t[r] = float(m[r] * in[0] + m[4 + r] * in[1] + m[8 + r] * in[2] + m[12 + r] * in[3]);
+    }
+  }
 }
 
 float* Context::emitSpace(scene::Primitive prim, uint32_t attribs, uint32_t nverts, const uint32_t* idx, uint32_t nidx,

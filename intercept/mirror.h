@@ -261,6 +261,9 @@ class Context {
   // already the last of the Stream's (the caller appended them).
   float* emitSpace(scene::Primitive prim, uint32_t attribs, uint32_t nverts, const uint32_t* idx, uint32_t nidx,
                    scene::Source source);
+  // The texture coordinates of nverts vertices at out (layout of attribs)
+  // through the current texture matrices.
+  void applyTextureMatrices(float* out, uint32_t attribs, uint32_t nverts) const;
   scene::Source sourceOr(scene::Source s) const;
   bool reserveFrameVertices(uint64_t n);
 

@@ -16,10 +16,16 @@
  *          (ignored by REPLACE for the colour);
  *   quad C at z = -1.5, x in [-0.3, 0.3], y in [-0.9, -0.3], T3, GL_MODULATE,
  *          alpha test GL_GREATER 0.5 (holes where alpha is 0);
- *   quad D at z = -2.5 behind them all, untextured grey (0.5, 0.5, 0.5).
+ *   quad D at z = -2.5 behind them all, untextured grey (0.5, 0.5, 0.5);
+ *   quad E at z = -2, x in [-1.2, -0.6], y in [0.55, 0.95], T1 with texel
+ *          coordinates (0..5, 0..3) scaled by the texture matrix;
+ *   quad F at z = -1.9 over B, green at alpha 0.5, blended with
+ *          glBlendFuncSeparate(SRC_ALPHA, ONE_MINUS_SRC_ALPHA, ONE, ONE_MINUS_SRC_ALPHA).
  * Checkpoints: "setup", "frame0", "subimage", "frame1"; all 0x0000.
  */
+#define GL_GLEXT_PROTOTYPES 1
 #include <GL/gl.h>
+#include <GL/glext.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -100,8 +106,28 @@ static void frame(const GLuint t[3]) {
   glColor3f(1, 1, 1);
   quad(-0.3f, 0.3f, -0.9f, -0.3f, -1.5f);
   glDisable(GL_ALPHA_TEST);
+  /* E: the checker with texel coordinates through the texture matrix. */
+  glBindTexture(GL_TEXTURE_2D, t[0]);
+  glMatrixMode(GL_TEXTURE);
+  glScalef(1.0f / 5, 1.0f / 3, 1);
+  glMatrixMode(GL_MODELVIEW);
+  glBegin(GL_QUADS);
+  glTexCoord2f(0, 0); glVertex3f(-1.2f, 0.55f, -2);
+  glTexCoord2f(5, 0); glVertex3f(-0.6f, 0.55f, -2);
+  glTexCoord2f(5, 3); glVertex3f(-0.6f, 0.95f, -2);
+  glTexCoord2f(0, 3); glVertex3f(-1.2f, 0.95f, -2);
+  glEnd();
+  glMatrixMode(GL_TEXTURE);
+  glLoadIdentity();
+  glMatrixMode(GL_MODELVIEW);
   glDisable(GL_TEXTURE_2D);
   glBindTexture(GL_TEXTURE_2D, 0);
+  /* F: half-transparent green over B, separate blend factors. */
+  glEnable(GL_BLEND);
+  glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  glColor4f(0.1f, 0.9f, 0.3f, 0.5f);
+  quad(0.5f, 1.2f, -0.2f, 0.8f, -1.9f);
+  glDisable(GL_BLEND);
 }
 
 int main(int argc, char** argv) {
