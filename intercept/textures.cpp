@@ -199,29 +199,35 @@ bool readTexels(Global& g, uint32_t name, Entry& e, std::string& why) {
 
 }  // namespace
 
-void changed(Context* c, uint32_t target) {
+namespace {
+
+// The texture bound to target on the active unit (0: none, or a target not mirrored).
+uint32_t boundTexture(uint32_t target) {
   const GLenum binding = bindingOf(target);
-  if (!binding) return;
   GLint name = 0;
-  CALL(glGetIntegerv, (binding, &name));
-  if (name <= 0) return;
+  if (binding) CALL(glGetIntegerv, (binding, &name));
+  return name > 0 ? uint32_t(name) : 0;
+}
+
+}  // namespace
+
+void changed(Context* c, uint32_t target) {
+  const uint32_t name = boundTexture(target);
+  if (!name) return;
   Global& g = global();
   std::lock_guard lock(g.mutex);
-  Entry& e = g.groups[c->share().get()][uint32_t(name)];
+  Entry& e = g.groups[c->share().get()][name];
   e.version = ++g_versions;
   e.params_dirty = true;
   e.refused = false;
 }
 
 void paramsChanged(Context* c, uint32_t target) {
-  const GLenum binding = bindingOf(target);
-  if (!binding) return;
-  GLint name = 0;
-  CALL(glGetIntegerv, (binding, &name));
-  if (name <= 0) return;
+  const uint32_t name = boundTexture(target);
+  if (!name) return;
   Global& g = global();
   std::lock_guard lock(g.mutex);
-  g.groups[c->share().get()][uint32_t(name)].params_dirty = true;
+  g.groups[c->share().get()][name].params_dirty = true;
 }
 
 void deleted(Context* c, int32_t n, const uint32_t* names) {
