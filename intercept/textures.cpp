@@ -106,6 +106,20 @@ uint32_t baseFormat(GLint internal) {
   }
 }
 
+// Whether glGetTexImage may read an internal format as GL_RGBA /
+// GL_UNSIGNED_BYTE: not depth or stencil, not integer.
+bool colorReadable(GLint internal) {
+  switch (internal) {
+    case GL_DEPTH_COMPONENT: case GL_DEPTH_COMPONENT16: case GL_DEPTH_COMPONENT24: case GL_DEPTH_COMPONENT32:
+    case GL_DEPTH_COMPONENT32F: case GL_DEPTH_STENCIL: case GL_DEPTH24_STENCIL8: case GL_DEPTH32F_STENCIL8:
+    case GL_STENCIL_INDEX8: case GL_RGB10_A2UI:
+      return false;
+    default:
+      // R8I .. RG32UI and RGBA32UI .. RGB8I.
+      return !((internal >= GL_R8I && internal <= GL_RG32UI) || (internal >= GL_RGBA32UI && internal <= GL_RGB8I));
+  }
+}
+
 // The pack state glGetTexImage reads through, saved and set to GL's defaults.
 struct Pack {
   GLint alignment = 4, row_length = 0, skip_rows = 0, skip_pixels = 0, swap = 0, lsb = 0, buffer = 0, texture = 0;
@@ -177,6 +191,11 @@ bool readTexels(Global& g, uint32_t name, Entry& e, std::string& why) {
     why = "texture " + std::to_string(name) + " has no level 0 image";
     return false;
   }
+  if (!colorReadable(internal)) {
+    // glGetTexImage as RGBA8 would be the program's GL_INVALID_OPERATION.
+    why = "texture " + std::to_string(name) + " holds depth, stencil or integer texels: drawn untextured";
+    return false;
+  }
   const uint64_t bytes = uint64_t(w) * uint64_t(h) * 4;
   const uint64_t before = e.read.rgba ? e.read.rgba->size() : 0;
   if (g.held - before + bytes > g.cap) {
@@ -196,10 +215,6 @@ bool readTexels(Global& g, uint32_t name, Entry& e, std::string& why) {
   e.read.rgba = std::move(rgba);
   return true;
 }
-
-}  // namespace
-
-namespace {
 
 // The texture bound to target on the active unit (0: none, or a target not mirrored).
 uint32_t boundTexture(uint32_t target) {
@@ -260,7 +275,11 @@ void addFrameTextures(Context* c, scene::Stream& s) {
   auto& group = g.groups[c->share().get()];
   bool bound = false;
   Pack saved;
+  auto is_texture = REAL(glIsTexture);
   for (uint32_t name : names) {
+    // A name the program deleted (or never made a texture): binding it
+    // would make one.
+    if (!is_texture || !is_texture(name)) continue;
     Entry& e = group[name];
     if (e.version == 0) e.version = ++g_versions;  // made before the layer saw it change
     const bool stale = e.read.version != e.version;
