@@ -289,12 +289,10 @@ void buildGpuBuffers(const Stream& s, const Frame& f, GpuBuffers& out) {
     out.states[i].texture.x = slot;
     out.states[i].texture.z = slot ? textureBaseCode(s.textures[slot - 1].base_format) : RS_BASE_RGBA;
   }
-  programRuns(out.triangles, 3, s, out, out.triangle_runs);
-  programRuns(out.points, 1, s, out, out.point_runs);
 }
 
 void programRuns(const std::vector<uint32_t>& indices, uint32_t per, const Stream& s, const GpuBuffers& g,
-                 std::vector<GpuBuffers::Run>& runs) {
+                 std::vector<ProgramRun>& runs) {
   runs.clear();
   for (size_t i = 0; i + per <= indices.size(); i += per) {
     const uint32_t batch = g.vertices[indices[i]].info.x;

@@ -10,6 +10,19 @@
 
 namespace restyle::scene {
 
+// A run of triangles (or points) of one program texture (RsState.texture.x)
+// and one depth and blend state, in the program's order: first index,
+// index count, slot, state (bit 0 depth writes, bits 1-2 the blending as in
+// RsState.flags.w, bit 3 the depth test) and depth layer (Batch::layer: a
+// run of a later layer starts on a cleared depth buffer). A pass that
+// follows the program (program_textures) draws each run with its texture's
+// set bound (one texture a draw: lavapipe cannot index sampler arrays per
+// fragment), its blending and depth state.
+struct ProgramRun {
+  uint32_t first = 0, count = 0, slot = 0, state = 9;
+  uint32_t layer = 0;
+};
+
 struct GpuBuffers {
   // The geometry, in each batch's object space: rebuilt only when the
   // Frame's topology changed (Frame::topology_stamp, else the content
@@ -30,18 +43,6 @@ struct GpuBuffers {
   std::vector<uint8_t> edge_flags;
   std::vector<gpu::RsBatch> batches;
   std::vector<gpu::RsState> states;  // one per Stream state
-  // The triangles (and points) in runs of one program texture (RsState.texture.x)
-  // and one depth and blend state each, in their order: first index, index
-  // count, slot, state (bit 0 depth writes, bits 1-2 the blending as in
-  // RsState.flags.w, bit 3 the depth test). A pass that follows the program
-  // (program_textures) draws each run with its texture's set bound (one
-  // texture a draw: lavapipe cannot index sampler arrays per fragment), its
-  // blending and depth state, in the program's order.
-  struct Run {
-    uint32_t first = 0, count = 0, slot = 0, state = 9;
-    uint32_t layer = 0;  // Batch::layer: a run of a later layer starts on a cleared depth buffer
-  };
-  std::vector<Run> triangle_runs, point_runs;
 
   // false: rebuild the geometry every frame (new geometry_version each
   // time), as before it was kept; for measuring what keeping it saves.
@@ -63,10 +64,10 @@ gpu::RsState gpuStateOf(const RenderState& state);
 // The slot of the state's texture: 1 + its index in s.textures, or 0 (none).
 uint32_t textureSlot(const Stream& s, const RenderState& state);
 // runs: indices (per to a primitive, of g.vertices) in runs of one texture
-// slot, state and depth layer each (GpuBuffers::Run), from g's batches and
-// states and s's batches.
+// slot, state and depth layer each (ProgramRun), from g's batches and
+// states and s's batches. The renderer makes them for styles that follow the program.
 void programRuns(const std::vector<uint32_t>& indices, uint32_t per, const Stream& s, const GpuBuffers& g,
-                 std::vector<GpuBuffers::Run>& runs);
+                 std::vector<ProgramRun>& runs);
 // RS_BASE_* of a GL base internal format.
 uint32_t textureBaseCode(uint32_t base_format);
 

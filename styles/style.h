@@ -126,7 +126,8 @@ struct Pass {
   bool target_gbuffer = false;             // target = "gbuffer"
   // program_textures = true (triangle and point passes): the pass samples
   // the program's textures (rsProgramTexel, rsTextureEnv): its triangles
-  // are drawn in runs of one texture each (GpuBuffers::triangle_runs).
+  // are drawn in the program's order, in runs of one texture and state
+  // each (scene::ProgramRun).
   bool program_textures = false;
   int line = 0;
 };

@@ -24,7 +24,7 @@ struct PassPush {
   float depth_bias = 0;
   uint32_t pass = 0;
   uint32_t cull = 0;         // 0 none, 1 back, 2 front (decided in the fragment shader)
-  uint32_t texture_slot = 0;  // program_textures passes: the draw's texture (GpuBuffers::Run::slot)
+  uint32_t texture_slot = 0;  // program_textures passes: the draw's texture (scene::ProgramRun::slot)
 };
 static_assert(sizeof(PassPush) == 32);
 

@@ -4,7 +4,7 @@
 // Set 3 of every pipeline layout is one combined image sampler,
 // rs_program_texture in shaders/restyle.glsl. Each resident texture has its
 // own set, and so does a white texel; a pass that follows the program binds
-// the set of each run's texture (scene::GpuBuffers::Run::slot: 1 + the
+// the set of each run's texture (scene::ProgramRun::slot: 1 + the
 // texture's index in Stream::textures, 0 none) before drawing the run, so a
 // frame may sample any number of textures. Each texture version is
 // uploaded once (level 0 and, for mipmapped minifying filters, a

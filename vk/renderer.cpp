@@ -85,6 +85,7 @@ struct Renderer::Impl {
   uint32_t next_slot = 0;
   std::unique_ptr<StyleObjects> style;
   std::unique_ptr<ProgramTextures> program_textures;  // set 3
+  std::vector<scene::ProgramRun> triangle_runs, point_runs;  // this frame's, for program_textures passes
   uint64_t frames = 0;
   std::unique_ptr<Target> target;
   Image gbuffer_color, gbuffer_depth;  // for styles with target = "gbuffer" passes; sized as the target
@@ -324,6 +325,15 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
   Slot& slot = m.slots[m.next_slot];
   m.next_slot = (m.next_slot + 1) % m.slots.size();
   RS_VK_TRY(vkWaitForFences(d, 1, &slot.fence, VK_TRUE, UINT64_MAX));
+  // The program's order, textures and states, for passes that follow it.
+  bool follows = false;
+  for (const styles::Pass& pass : m.style->style.passes) follows = follows || pass.program_textures;
+  m.triangle_runs.clear();
+  m.point_runs.clear();
+  if (follows) {
+    scene::programRuns(g.triangles, 3, stream, g, m.triangle_runs);
+    scene::programRuns(g.points, 1, stream, g, m.point_runs);
+  }
   ProgramTextureStats texture_stats;
   if (auto t = m.program_textures->update(stream.textures, ++m.frames, texture_stats); !t) return t.error();
   const VkDescriptorSet white_set = m.program_textures->set(0);
@@ -497,8 +507,7 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
       vkCmdBindIndexBuffer(cb, geometry, index_offset, VK_INDEX_TYPE_UINT32);
       VkPipeline bound = pipeline;
       uint32_t layer = 0;
-      for (const scene::GpuBuffers::Run& run :
-           pass.source == styles::Source::Triangles ? g.triangle_runs : g.point_runs) {
+      for (const scene::ProgramRun& run : pass.source == styles::Source::Triangles ? m.triangle_runs : m.point_runs) {
         if (run.layer != layer && pass.source == styles::Source::Triangles) {
           // The program cleared its depth buffer here (a new layer).
           const VkClearAttachment clear{VK_IMAGE_ASPECT_DEPTH_BIT, 0, {.depthStencil = {1.0f, 0}}};

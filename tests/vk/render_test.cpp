@@ -277,7 +277,7 @@ INSTANTIATE_TEST_SUITE_P(Styles, Golden, ::testing::ValuesIn(goldenCases()), [](
 });
 
 // Passthrough follows the program's depth state, blending and depth clears
-// (GpuBuffers::triangle_runs): a near red square drawn first; a far green one
+// (scene::ProgramRun): a near red square drawn first; a far green one
 // drawn after a depth clear (Batch::layer 1) shows over it; a blue one at
 // half alpha with GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA blends over both.
 TEST_F(Render, PassthroughFollowsDepthClearsAndBlending) {
