@@ -335,7 +335,10 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
     scene::programRuns(g.points, 1, stream, g, m.point_runs);
   }
   ProgramTextureStats texture_stats;
-  if (auto t = m.program_textures->update(stream.textures, ++m.frames, texture_stats); !t) return t.error();
+  // Uploaded only for styles that sample them.
+  static const std::vector<scene::ProgramTexture> kNone;
+  if (auto t = m.program_textures->update(follows ? stream.textures : kNone, ++m.frames, texture_stats); !t)
+    return t.error();
   const VkDescriptorSet white_set = m.program_textures->set(0);
   m.buildEdgeLists(g);
 
