@@ -566,7 +566,15 @@ TEST_F(OverlayE2E, DrawsRefusedByTheFaultLeaveTheProgramVisible) {
     last = c.err();
     return last.find("draws refused by RESTYLE_FAULT=refuse-draws were not captured") != std::string::npos;
   })) << c.err();
-  // Past --skip-app-draws' warm-up: nothing is skipped, nothing covers the program.
+  // Past --skip-app-draws' warm-up: nothing is skipped, nothing covers the
+  // program. Under load (the sanitizer build, two tests at once) the frame
+  // the line is about may still be the last skipped one: wait for the
+  // program's own image first, then it must stay.
+  ASSERT_TRUE(waitFor("the program's own image", [&](const Screen& s, std::string& last) {
+    const Look l = lookAt(s, rect);
+    last = l.str();
+    return l.clear > 0.3 && l.white < 0.01;
+  })) << c.err();
   ASSERT_TRUE(programSeenFor(rect, 2.0)) << c.err();
   touch("quit");
   ASSERT_TRUE(c.wait(kTimeout));
