@@ -160,6 +160,53 @@ struct Renderer::Impl {
     return Ok{};
   }
 
+  // For styles with a pass that follows the program: the frame's runs
+  // (scene::ProgramRun) and its textures resident; nothing uploaded for
+  // the others.
+  Status followProgram(const scene::Stream& stream, const scene::GpuBuffers& g, ProgramTextureStats& stats) {
+    bool follows = false;
+    for (const styles::Pass& pass : style->style.passes) follows = follows || pass.program_textures;
+    triangle_runs.clear();
+    point_runs.clear();
+    if (follows) {
+      scene::programRuns(g.triangles, 3, stream, g, triangle_runs);
+      scene::programRuns(g.points, 1, stream, g, point_runs);
+    }
+    static const std::vector<scene::ProgramTexture> kNone;
+    return program_textures->update(follows ? stream.textures : kNone, ++frames, stats);
+  }
+
+  // Pass p (program_textures) as the program drew it: a draw per run of one
+  // texture and state, in its order, with that texture's set, the pipeline
+  // of its blending, its depth test and writes, and the depth buffer
+  // cleared where the program cleared its own.
+  void drawProgramRuns(VkCommandBuffer cb, const styles::Pass& pass, size_t p, VkPipeline bound, VkBuffer geometry,
+                       VkDeviceSize index_offset, PassPush& push, uint32_t width, uint32_t height) {
+    const std::array<VkPipeline, 4>& follow = style->program_pipelines[p];
+    const bool triangles = pass.source == styles::Source::Triangles;
+    vkCmdBindIndexBuffer(cb, geometry, index_offset, VK_INDEX_TYPE_UINT32);
+    uint32_t layer = 0;
+    for (const scene::ProgramRun& run : triangles ? triangle_runs : point_runs) {
+      if (run.layer != layer && triangles) {
+        const VkClearAttachment clear{VK_IMAGE_ASPECT_DEPTH_BIT, 0, {.depthStencil = {1.0f, 0}}};
+        const VkClearRect rect{{{0, 0}, {width, height}}, 0, 1};
+        vkCmdClearAttachments(cb, 1, &clear, 1, &rect);
+        layer = run.layer;
+      }
+      if (VkPipeline want = follow[(run.state >> 1) & 3u]; want != bound) {
+        vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, want);
+        bound = want;
+      }
+      vkCmdSetDepthTestEnable(cb, pass.depth_test && (run.state & 8u) ? VK_TRUE : VK_FALSE);
+      vkCmdSetDepthWriteEnable(cb, pass.depth_write && (run.state & 1u) ? VK_TRUE : VK_FALSE);
+      const VkDescriptorSet texture = program_textures->set(run.slot);
+      vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, style->layout, 3, 1, &texture, 0, nullptr);
+      push.texture_slot = run.slot;
+      vkCmdPushConstants(cb, style->layout, VK_SHADER_STAGE_ALL_GRAPHICS, 0, sizeof push, &push);
+      vkCmdDrawIndexed(cb, run.count, pass.repeat, run.first, 0, 0);
+    }
+  }
+
   // The G-buffer images at the target's size when the style draws into
   // one, and the style's set 2 pointed at them.
   Status ensureGBuffer(uint32_t width, uint32_t height) {
@@ -325,20 +372,8 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
   Slot& slot = m.slots[m.next_slot];
   m.next_slot = (m.next_slot + 1) % m.slots.size();
   RS_VK_TRY(vkWaitForFences(d, 1, &slot.fence, VK_TRUE, UINT64_MAX));
-  // The program's order, textures and states, for passes that follow it.
-  bool follows = false;
-  for (const styles::Pass& pass : m.style->style.passes) follows = follows || pass.program_textures;
-  m.triangle_runs.clear();
-  m.point_runs.clear();
-  if (follows) {
-    scene::programRuns(g.triangles, 3, stream, g, m.triangle_runs);
-    scene::programRuns(g.points, 1, stream, g, m.point_runs);
-  }
   ProgramTextureStats texture_stats;
-  // Uploaded only for styles that sample them.
-  static const std::vector<scene::ProgramTexture> kNone;
-  if (auto t = m.program_textures->update(follows ? stream.textures : kNone, ++m.frames, texture_stats); !t)
-    return t.error();
+  if (auto t = m.followProgram(stream, g, texture_stats); !t) return t.error();
   const VkDescriptorSet white_set = m.program_textures->set(0);
   m.buildEdgeLists(g);
 
@@ -503,33 +538,8 @@ Status Renderer::render(const scene::Stream& stream, const scene::Frame& frame, 
     }
     const bool indexed = pass.source == styles::Source::Triangles || pass.source == styles::Source::Lines ||
                          pass.source == styles::Source::Points;
-    const std::array<VkPipeline, 4>& follow = m.style->program_pipelines[p];
-    if (indexed && pass.program_textures && follow[0] && pass.source != styles::Source::Lines) {
-      // A draw per run of one program texture and state, in the program's
-      // order: its slot pushed, its blending and depth test and writes.
-      vkCmdBindIndexBuffer(cb, geometry, index_offset, VK_INDEX_TYPE_UINT32);
-      VkPipeline bound = pipeline;
-      uint32_t layer = 0;
-      for (const scene::ProgramRun& run : pass.source == styles::Source::Triangles ? m.triangle_runs : m.point_runs) {
-        if (run.layer != layer && pass.source == styles::Source::Triangles) {
-          // The program cleared its depth buffer here (a new layer).
-          const VkClearAttachment clear{VK_IMAGE_ASPECT_DEPTH_BIT, 0, {.depthStencil = {1.0f, 0}}};
-          const VkClearRect rect{{{0, 0}, {width, height}}, 0, 1};
-          vkCmdClearAttachments(cb, 1, &clear, 1, &rect);
-          layer = run.layer;
-        }
-        if (VkPipeline want = follow[(run.state >> 1) & 3u]; want != bound) {
-          vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, want);
-          bound = want;
-        }
-        vkCmdSetDepthTestEnable(cb, pass.depth_test && (run.state & 8u) ? VK_TRUE : VK_FALSE);
-        vkCmdSetDepthWriteEnable(cb, pass.depth_write && (run.state & 1u) ? VK_TRUE : VK_FALSE);
-        const VkDescriptorSet texture = m.program_textures->set(run.slot);
-        vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_GRAPHICS, m.style->layout, 3, 1, &texture, 0, nullptr);
-        push.texture_slot = run.slot;
-        vkCmdPushConstants(cb, m.style->layout, VK_SHADER_STAGE_ALL_GRAPHICS, 0, sizeof push, &push);
-        vkCmdDrawIndexed(cb, run.count, pass.repeat, run.first, 0, 0);
-      }
+    if (indexed && pass.program_textures && m.style->program_pipelines[p][0] && pass.source != styles::Source::Lines) {
+      m.drawProgramRuns(cb, pass, p, pipeline, geometry, index_offset, push, width, height);
     } else if (indexed) {
       vkCmdBindIndexBuffer(cb, geometry, index_offset, VK_INDEX_TYPE_UINT32);
       vkCmdDrawIndexed(cb, count, pass.repeat, 0, 0, 0);
